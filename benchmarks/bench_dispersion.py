@@ -21,8 +21,8 @@ from trainss.model import bloch_blocks
 
 def _quartic(blocks, k: float) -> np.ndarray:
     """Coefficients in s = i omega of det(s^2 M + s C + K(k)), from the unit-cell blocks."""
-    K = blocks.K_0 + blocks.K_minus * np.exp(1j * k) + blocks.K_plus * np.exp(-1j * k)
-    entry = [[np.array([blocks.M[i, j], blocks.C[i, j], K[i, j]], dtype=complex) for j in range(2)]
+    C, K = blocks.damping([k])[0], blocks.stiffness([k])[0]
+    entry = [[np.array([blocks.M[i, j], C[i, j], K[i, j]], dtype=complex) for j in range(2)]
              for i in range(2)]
     return np.convolve(entry[0][0], entry[1][1]) - np.convolve(entry[0][1], entry[1][0])
 

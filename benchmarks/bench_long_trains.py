@@ -238,9 +238,9 @@ def eigenvalues_row(n_cars: int, count: int = 6, *, dense_max_cars: int = 200) -
 
     params = train(n_cars)
     blocks = bloch_blocks(params)
-    D0 = blocks.K_0 + blocks.K_minus * 1j + blocks.K_plus * -1j
-    zero, eye = np.zeros((2, 2)), np.eye(2)
-    bloch = scipy.linalg.eigvals(np.block([[zero, eye], [-D0, -blocks.C]]),
+    zero, eye = np.zeros((2, 2)), np.eye(2)  # k = pi/2
+    bloch = scipy.linalg.eigvals(np.block([[zero, eye], [-blocks.stiffness([np.pi / 2])[0],
+                                                        -blocks.damping([np.pi / 2])[0]]]),
                                  np.block([[eye, zero], [zero, blocks.M]]))
     upper = bloch[bloch.imag > 0]
     sigma = complex(upper[np.argmax(upper.imag)])

@@ -87,6 +87,20 @@ def test_interior_rows_equal_part2_eqs_1_2_and_the_bloch_blocks(params, k0):
     np.testing.assert_allclose(blocks.K_plus, mats.K[rows, 2 * J + 2:2 * J + 4], rtol=1e-12, atol=0)
 
 
+def test_bloch_blocks_carry_the_coupler_dampers():
+    params = preset("sakuma2008-table1-air", U=100.0, c_f=2.0e4, c_b=3.0e4, c_eta=1.0e4, c_theta=5.0e5)
+    mats = assemble(params.replace(n_cars=N_LONG), without="end_terms")
+    blocks = bloch_blocks(params)
+    rows = slice(2 * J, 2 * J + 2)
+    assert blocks.has_coupled_damping and not bloch_blocks(params.replace(c_eta=0.0, c_theta=0.0)).has_coupled_damping
+    np.testing.assert_allclose(blocks.C, mats.C[rows, rows], rtol=1e-12)
+    np.testing.assert_allclose(blocks.C_minus, mats.C[rows, 2 * J - 2:2 * J], rtol=1e-12, atol=0)
+    np.testing.assert_allclose(blocks.C_plus, mats.C[rows, 2 * J + 2:2 * J + 4], rtol=1e-12, atol=0)
+    # a rigid-body translation of the whole train (k = 0) does not stretch the coupler dampers
+    bare = bloch_blocks(params.replace(c_eta=0.0, c_theta=0.0))
+    np.testing.assert_allclose(blocks.damping([0.0])[0, :, 0], bare.C[:, 0], rtol=1e-12)
+
+
 def test_dimensionless_matrices_are_a_rescaling_of_si():
     params = preset("sakuma2008-table2", f_t=0.5, C_b=0.2)
     g = params.dimensionless(k0=1e4)

@@ -54,8 +54,7 @@ def test_middle_car_of_a_long_damped_train_moves_as_the_infinite_train(wavelengt
     force = TravellingForce(wavelength=wavelength).resolve(params)
     blocks = bloch_blocks(params)
     k, w = 2 * np.pi * 25.0 / wavelength, force.omega
-    D = -w**2 * blocks.M + 1j * w * blocks.C + blocks.K_0 + blocks.K_minus * np.exp(1j * k) \
-        + blocks.K_plus * np.exp(-1j * k)
+    D = blocks.dynamic_stiffness(w, k)[0]
     middle = slice(20, 22)
     bloch = np.linalg.solve(D, generalized_forces(params, force)[middle])
     finite = steady_state(params, force).q_hat[0][middle]

@@ -122,11 +122,14 @@ def test_mode_shapes_satisfy_the_pencil():
 
 
 def _bloch_eigenvalues(blocks, k: float) -> np.ndarray:
-    """s(k) of the infinite train: det(s^2 M + s C + K_0 + K_- e^{ik} + K_+ e^{-ik}) = 0."""
-    D0 = blocks.K_0 + blocks.K_minus * np.exp(1j * k) + blocks.K_plus * np.exp(-1j * k)
-    zero, eye = np.zeros((2, 2)), np.eye(2)
-    return scipy.linalg.eigvals(np.block([[zero, eye], [-D0, -blocks.C]]),
-                                np.block([[eye, zero], [zero, blocks.M]]))
+    """s(k) of the infinite train: det(s^2 M + s C(k) + K(k)) = 0.
+
+    As the eigenvalues of the first-order matrix with M^-1 applied: the pencil's entries, 1 against
+    K ~ 5e7, would cost QZ some 1e-9 of relative accuracy.
+    """
+    inv_m = np.linalg.inv(blocks.M)
+    return np.linalg.eigvals(np.block([[np.zeros((2, 2)), np.eye(2)],
+                                       [-inv_m @ blocks.stiffness([k])[0], -inv_m @ blocks.damping([k])[0]]]))
 
 
 def test_long_train_in_vacuum_has_exactly_the_bloch_frequencies():
@@ -147,8 +150,8 @@ def _bloch_root_gap(blocks, s: complex) -> float:
     """log|z_3| - log|z_2| of the four roots z = e^{-ik} of D(s, k) = 0, sorted by modulus."""
     A0 = s * s * blocks.M + s * blocks.C + blocks.K_0
     zero, eye = np.zeros((2, 2)), np.eye(2)
-    z = scipy.linalg.eigvals(np.block([[zero, eye], [-blocks.K_minus, -A0]]),
-                             np.block([[eye, zero], [zero, blocks.K_plus]]))
+    z = scipy.linalg.eigvals(np.block([[zero, eye], [-(blocks.K_minus + s * blocks.C_minus), -A0]]),
+                             np.block([[eye, zero], [zero, blocks.K_plus + s * blocks.C_plus]]))
     log_mod = np.sort(np.log(np.abs(z)))
     return float(log_mod[2] - log_mod[1])
 

@@ -101,13 +101,46 @@ def test_fluid_damping_alone_makes_the_flow_asymmetric():
     assert np.abs(asym[0] - asym[1]).max() > 1e-3
 
 
-@pytest.mark.parametrize("params", [VACUUM, AIR.replace(U=_speed(50)), AIR.replace(U=_speed(50), C_N=0.0092)])
+COUPLER_DAMPED = AIR.replace(U=_speed(50), c_eta=2.0e4, c_theta=1.0e6)
+
+
+@pytest.mark.parametrize("params", [VACUUM, AIR.replace(U=_speed(50)), AIR.replace(U=_speed(50), C_N=0.0092),
+                                    COUPLER_DAMPED])
 def test_group_velocity_equals_finite_difference(params):
     k = np.linspace(-3.0, 3.0, 13)
     h = 1e-5
     d, plus, minus = dispersion(params, k), dispersion(params, k + h), dispersion(params, k - h)
     slope = params.car_length * (plus.omega.real - minus.omega.real) / (2 * h)
     np.testing.assert_allclose(d.group_velocity, slope, rtol=1e-5, atol=1e-6 * np.abs(slope).max())
+
+
+def _interior_residual(params, omega, z):
+    """Relative residual of the wave q_j = Q z^j, e^{i omega t}, in the interior rows of a finite train.
+
+    Q is the null vector of the interior rows of car 4 of 7 assembled directly (not through
+    the Bloch blocks), so this checks both the roots and the unit-cell blocks.
+    """
+    mats = assemble(params.replace(n_cars=7), without="end_terms")
+    D = mats.K - omega**2 * mats.M + 1j * omega * mats.C
+    rows = D[6:8, 4:10]  # car 4's rows reach cars 3, 4, 5
+    wave = np.kron((z ** np.arange(-1, 2))[:, None], np.eye(2))  # (6, 2): q_{3,4,5} = z^{-1,0,1} Q
+    reduced = rows @ wave
+    return abs(np.linalg.det(reduced)) / (np.linalg.norm(rows, 2) ** 2 * max(abs(z), 1 / abs(z)) ** 2)
+
+
+def test_coupler_dampers_enter_the_waves():
+    k = np.array([-2.0, -0.4, 0.7, 3.0])
+    d = dispersion(COUPLER_DAMPED, k)
+    for row, kk in enumerate(k):
+        for w in d.omega[row]:
+            assert _interior_residual(COUPLER_DAMPED, w, np.exp(-1j * kk)) < 1e-12
+    # the dampers stretch only when neighbouring cars move differently: more damping at k = pi than at 0
+    undamped = dispersion(COUPLER_DAMPED.replace(c_eta=0.0, c_theta=0.0), k)
+    assert np.all(d.omega.imag[-1] > undamped.omega.imag[-1] + 1e-3)
+    w = wavenumbers(COUPLER_DAMPED, [3.0, 4.4, 8.0])
+    for row, omega in enumerate(w.omega):
+        for kk in w.k[row][np.isfinite(w.k[row])]:
+            assert _interior_residual(COUPLER_DAMPED, omega, np.exp(-1j * kk)) < 1e-10
 
 
 def test_eq7_quartic_gives_the_same_frequencies():

@@ -33,11 +33,12 @@ are block-tridiagonal with 2 x 2 blocks.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np
 import scipy.sparse as sp
+from numpy.typing import ArrayLike
 
 from .parameters import PER_CAR_FIELDS, PER_JOINT_FIELDS, DimensionlessGroups, TrainParameters
 
@@ -121,7 +122,13 @@ class TrainMatrices:
 class BlochBlocks:
     """The 2 x 2 blocks of an interior car of the infinite train.
 
-    M q_j'' + C q_j' + K_- q_{j-1} + K_0 q_j + K_+ q_{j+1} = 0.
+    M q_j'' + C_- q_{j-1}' + C q_j' + C_+ q_{j+1}' + K_- q_{j-1} + K_0 q_j
+    + K_+ q_{j+1} = 0. ``C`` is the car's own damping block, ``C_minus`` and
+    ``C_plus`` couple it to its neighbours through the coupler dampers
+    (c_eta, c_theta).
+
+    A wave q_j = Q exp(i(omega t - k j)) turns these into the 2 x 2 matrices
+    C(k), K(k) and D(omega, k) = K(k) - omega^2 M + i omega C(k).
 
     Examples
     --------
@@ -139,6 +146,87 @@ class BlochBlocks:
     K_0: np.ndarray
     K_plus: np.ndarray
     dimensionless: DimensionlessGroups | None = None
+    C_minus: np.ndarray = field(default_factory=lambda: np.zeros((2, 2)))
+    C_plus: np.ndarray = field(default_factory=lambda: np.zeros((2, 2)))
+
+    @property
+    def has_coupled_damping(self) -> bool:
+        """True when C(k) depends on k (coupler dampers).
+
+        Examples
+        --------
+        >>> from trainss import preset
+        >>> from trainss.model import bloch_blocks
+        >>> bloch_blocks(preset("sakuma2008-table2", c_eta=1.0e4)).has_coupled_damping
+        True
+        """
+        return bool(np.any(self.C_minus) or np.any(self.C_plus))
+
+    def damping(self, k: ArrayLike) -> np.ndarray:
+        """C(k) = C + C_- e^{ik} + C_+ e^{-ik}, shape (n_k, 2, 2).
+
+        Examples
+        --------
+        >>> from trainss import preset
+        >>> from trainss.model import bloch_blocks
+        >>> import numpy as np
+        >>> params = preset("sakuma2008-table2")
+        >>> C = bloch_blocks(params.replace(c_eta=1.0e4)).damping([0.0])
+        >>> # a uniform translation (k = 0) does not stretch the coupler dampers
+        >>> bool(np.allclose(C[0, :, 0], bloch_blocks(params).C[:, 0]))
+        True
+        """
+        return _periodic(self.C_minus, self.C, self.C_plus, k)
+
+    def stiffness(self, k: ArrayLike) -> np.ndarray:
+        """K(k) = K_0 + K_- e^{ik} + K_+ e^{-ik}, shape (n_k, 2, 2).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from trainss import preset
+        >>> from trainss.model import bloch_blocks
+        >>> K = bloch_blocks(preset("sakuma2008-table1-vacuum")).stiffness([0.5])
+        >>> bool(np.allclose(K[0], K[0].conj().T))  # Hermitian without flow
+        True
+        """
+        return _periodic(self.K_minus, self.K_0, self.K_plus, k)
+
+    def dynamic_stiffness(self, omega: ArrayLike, k: ArrayLike) -> np.ndarray:
+        """D(omega, k) = K(k) - omega^2 M + i omega C(k), broadcast.
+
+        Parameters
+        ----------
+        omega : array_like
+            Angular frequencies, rad/s (complex allowed).
+        k : array_like
+            Phase changes per car, rad (complex allowed), broadcast with omega.
+
+        Returns
+        -------
+        ndarray, shape (n, 2, 2), complex
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from trainss import dispersion, preset
+        >>> from trainss.model import bloch_blocks
+        >>> params = preset("sakuma2008-table2")
+        >>> w = dispersion(params, [1.0]).omega[0, 0]
+        >>> D = bloch_blocks(params).dynamic_stiffness(w, 1.0)
+        >>> bool(abs(np.linalg.det(D[0])) < 1e-9 * np.linalg.norm(D[0]) ** 2)
+        True
+        """
+        omega, k = np.broadcast_arrays(np.atleast_1d(np.asarray(omega, dtype=complex)),
+                                       np.atleast_1d(np.asarray(k, dtype=complex)))
+        w = omega[:, None, None]
+        return self.stiffness(k) - w * w * self.M + 1j * w * self.damping(k)
+
+
+def _periodic(minus: np.ndarray, middle: np.ndarray, plus: np.ndarray, k: ArrayLike) -> np.ndarray:
+    """minus e^{ik} + middle + plus e^{-ik}, stacked over k (n_k, 2, 2)."""
+    phase = np.exp(1j * np.atleast_1d(np.asarray(k, dtype=complex)))[:, None, None]
+    return middle[None] + minus[None] * phase + plus[None] / phase
 
 
 # ---- backends ------------------------------------------------------------------------------
@@ -388,5 +476,8 @@ def bloch_blocks(params: TrainParameters, *, without: Iterable[str] | str = (),
     mats = assemble(three, without=tuple(resolve_terms(without) | set(TERM_ALIASES["end_terms"])),
                     dimensionless=dimensionless)
     mid = slice(2, 4)
+    # no term couples the accelerations of neighbouring cars
+    assert not np.any(mats.M[mid, 0:2]) and not np.any(mats.M[mid, 4:6])
     return BlochBlocks(M=mats.M[mid, mid], C=mats.C[mid, mid], K_minus=mats.K[mid, 0:2],
-                       K_0=mats.K[mid, mid], K_plus=mats.K[mid, 4:6], dimensionless=mats.dimensionless)
+                       K_0=mats.K[mid, mid], K_plus=mats.K[mid, 4:6], dimensionless=mats.dimensionless,
+                       C_minus=mats.C[mid, 0:2], C_plus=mats.C[mid, 4:6])

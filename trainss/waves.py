@@ -100,12 +100,6 @@ def _car_length(params: TrainParameters) -> float:
 
 
 # ---- the unit cell --------------------------------------------------------------------------
-def _stiffness(blocks: BlochBlocks, k: np.ndarray) -> np.ndarray:
-    """K(k) = K_0 + K_- e^{ik} + K_+ e^{-ik}, shape (n, 2, 2)."""
-    phase = np.exp(1j * k)[:, None, None]
-    return blocks.K_0[None] + blocks.K_minus[None] * phase + blocks.K_plus[None] / phase
-
-
 def _companion_roots(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
     """The four omega of det(-omega^2 M + i omega C + K) = 0 by batched eigenvalues.
 
@@ -200,7 +194,7 @@ def _roots(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
     return omega
 
 
-def _shapes_and_slopes(M, C, K, dK_dk, omega):
+def _shapes_and_slopes(M, C, K, dK_dk, dC_dk, omega):
     """Right null vectors of D(omega) at the roots (n, 4, 2), and d omega/dk (n, 4).
 
     The columns of adj(D) are right null vectors when det D = 0; the one of
@@ -208,7 +202,8 @@ def _shapes_and_slopes(M, C, K, dK_dk, omega):
     with two independent shapes, takes (1, 0)). At a simple root adj(D) = v w^T
     with w the left null vector, so the eigenvector formula
     d omega/dk = -(w^T dD/dk v)/(w^T dD/d omega v) is
-    -tr(adj D dD/dk)/tr(adj D dD/d omega), written out for 2 x 2 matrices.
+    -tr(adj D dD/dk)/tr(adj D dD/d omega), written out for 2 x 2 matrices,
+    with dD/dk = dK/dk + i omega dC/dk (``dC_dk`` None: C does not depend on k).
     """
     minus_w2, iw = -(omega * omega), 1j * omega
     pairs = ((0, 0), (0, 1), (1, 0), (1, 1))
@@ -227,7 +222,8 @@ def _shapes_and_slopes(M, C, K, dK_dk, omega):
         return right, np.full_like(omega, np.nan)
     minus_2w = -2 * omega
     a_w, b_w, c_w, d_w = (minus_2w * M[i, j] + 1j * C[:, i, j, None] for i, j in pairs)
-    a_k, b_k, c_k, d_k = (dK_dk[:, i, j, None] for i, j in pairs)
+    a_k, b_k, c_k, d_k = (dK_dk[:, i, j, None] if dC_dk is None else dK_dk[:, i, j, None] + iw * dC_dk[:, i, j, None]
+                          for i, j in pairs)
     with np.errstate(divide="ignore", invalid="ignore"):
         slope = -(a_k * d + a * d_k - b_k * c - b * c_k) / (a_w * d + a * d_w - b_w * c - b * c_w)
     return right, slope
@@ -377,18 +373,21 @@ class _Roots:
     domega_dk: np.ndarray  # (n, 4), rad/s per rad
 
 
-def _solve_cells(M, C, K, dK_dk) -> _Roots:
+def _solve_cells(M, C, K, dK_dk=None, dC_dk=None) -> _Roots:
     """Roots, shapes and d omega/dk (complex, closed form) for stacked K (and C)."""
     C = np.broadcast_to(C, K.shape)
     omega = _roots(M, C, K)
-    right, slope = _shapes_and_slopes(M, C, K, dK_dk, omega)
+    right, slope = _shapes_and_slopes(M, C, K, dK_dk, dC_dk, omega)
     return _Roots(omega=omega, shapes=_normalised_shapes(right, M), domega_dk=slope)
 
 
 def _cells_at(blocks: BlochBlocks, k: np.ndarray) -> _Roots:
     phase = np.exp(1j * k)[:, None, None]
-    dK_dk = 1j * blocks.K_minus[None] * phase - 1j * blocks.K_plus[None] / phase
-    return _solve_cells(blocks.M, blocks.C, _stiffness(blocks, k), dK_dk)
+    dK_dk = 1j * (blocks.K_minus[None] * phase - blocks.K_plus[None] / phase)
+    if not blocks.has_coupled_damping:
+        return _solve_cells(blocks.M, blocks.C, blocks.stiffness(k), dK_dk)
+    dC_dk = 1j * (blocks.C_minus[None] * phase - blocks.C_plus[None] / phase)
+    return _solve_cells(blocks.M, blocks.damping(k), blocks.stiffness(k), dK_dk, dC_dk)
 
 
 def _reorder(roots: _Roots, index: np.ndarray) -> _Roots:
@@ -837,8 +836,8 @@ class Wavenumbers:
 def wavenumbers(params: TrainParameters, omega: ArrayLike, *, without: Iterable[str] | str = ()) -> Wavenumbers:
     """Complex k of the waves at real omega (decaying waves).
 
-    With z = e^{-ik}, z D(omega, k) = z^2 K_+ + z (K_0 - omega^2 M + i omega C)
-    + K_- is a quadratic matrix polynomial in z; its four roots are found as
+    With z = e^{-ik}, z D(omega, k) = z^2 (K_+ + i omega C_+) + z (K_0 - omega^2 M
+    + i omega C) + K_- + i omega C_- is a quadratic matrix polynomial in z; its four roots are found as
     a generalised eigenproblem (QZ), which also handles a singular K_+
     (k_theta = 0 or k_eta = 0). Part 2 Eq. (8) is the same relation.
 
@@ -869,14 +868,15 @@ def wavenumbers(params: TrainParameters, omega: ArrayLike, *, without: Iterable[
     half = 0.5 * car_length
     T = np.diag([1.0, 1.0 / half])
     scale = 1.0 / np.abs(T @ blocks.K_0 @ T).max()
-    M, C, K_0, K_minus, K_plus = (scale * T @ m @ T for m in (blocks.M, blocks.C, blocks.K_0,
-                                                               blocks.K_minus, blocks.K_plus))
+    M, C, C_minus, C_plus, K_0, K_minus, K_plus = (
+        scale * T @ m @ T for m in (blocks.M, blocks.C, blocks.C_minus, blocks.C_plus, blocks.K_0,
+                                    blocks.K_minus, blocks.K_plus))
     eye, zero = np.eye(2), np.zeros((2, 2))
-    rhs = np.block([[eye, zero], [zero, K_plus]])
     k = np.empty((omega.size, 4), dtype=complex)
     for n, w in enumerate(omega):
         middle = K_0 - w**2 * M + 1j * w * C
-        lhs = np.block([[zero, eye], [-K_minus, -middle]])
+        lhs = np.block([[zero, eye], [-(K_minus + 1j * w * C_minus), -middle]])
+        rhs = np.block([[eye, zero], [zero, K_plus + 1j * w * C_plus]])
         (alpha, beta) = scipy.linalg.eig(lhs, rhs, right=False, homogeneous_eigvals=True)
         with np.errstate(divide="ignore", invalid="ignore"):
             log_abs = np.log(np.abs(alpha)) - np.log(np.abs(beta))
@@ -1038,9 +1038,9 @@ class WaveLoci:
 
 def _cells_versus_speed(params, k: float, speeds: np.ndarray, without) -> tuple[BlochBlocks, _Roots]:
     blocks = [bloch_blocks(params.replace(U=float(U)), without=without) for U in speeds]
-    C = np.stack([b.C for b in blocks])
-    K = np.concatenate([_stiffness(b, np.array([k])) for b in blocks])
-    return blocks[0], _solve_cells(blocks[0].M, C, K, None)
+    C = np.concatenate([b.damping(k) for b in blocks])
+    K = np.concatenate([b.stiffness(k) for b in blocks])
+    return blocks[0], _solve_cells(blocks[0].M, C, K)
 
 
 def _growth(params, k: float, U: float, without) -> tuple[float, np.ndarray]:
