@@ -19,18 +19,20 @@ from trainss import dispersion, preset
 from trainss.model import bloch_blocks
 
 
-def _quartic(blocks, k: float) -> np.ndarray:
-    """Coefficients in s = i omega of det(s^2 M + s C + K(k)), from the unit-cell blocks."""
-    C, K = blocks.damping([k])[0], blocks.stiffness([k])[0]
-    entry = [[np.array([blocks.M[i, j], C[i, j], K[i, j]], dtype=complex) for j in range(2)]
-             for i in range(2)]
+def _quartic(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """Coefficients in s = i omega of det(s^2 M + s C + K), for one k."""
+    entry = [[np.array([M[i, j], C[i, j], K[i, j]]) for j in range(2)] for i in range(2)]
     return np.convolve(entry[0][0], entry[1][1]) - np.convolve(entry[0][1], entry[1][0])
 
 
 def baseline(params, k: np.ndarray) -> np.ndarray:
-    """Per-k loop of numpy.roots: omega (n_k, 4), rad/s, unsorted."""
+    """Per-k loop of numpy.roots: omega (n_k, 4), rad/s, unsorted.
+
+    C(k) and K(k) are formed for all k at once, so the loop times the quartic and its roots only.
+    """
     blocks = bloch_blocks(params)
-    return np.array([-1j * np.roots(_quartic(blocks, float(x))) for x in k])
+    C, K = blocks.damping(k), blocks.stiffness(k)
+    return np.array([-1j * np.roots(_quartic(blocks.M, C_k, K_k)) for C_k, K_k in zip(C, K)])
 
 
 def _best_of(fn, repeats: int) -> tuple[float, float]:
