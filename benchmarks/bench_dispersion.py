@@ -49,14 +49,15 @@ def _best_of(fn, repeats: int) -> tuple[float, float]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--points", type=int, default=100_000, help="number of k-points (default 1e5)")
-    parser.add_argument("--repeats", type=int, default=3, help="best of this many runs")
+    parser.add_argument("--repeats", type=int, default=5, help="best of this many runs (each side)")
     args = parser.parse_args()
     params = preset("sakuma2008-table1-air", U=166.0)
     k = np.linspace(-math.pi, math.pi, args.points)
     dispersion(params, k[:1000])  # warm-up
     fast, fast_cpu = _best_of(lambda: dispersion(params, k), args.repeats)
     loop_points = min(args.points, 20_000)
-    slow, slow_cpu = (t * args.points / loop_points for t in _best_of(lambda: baseline(params, k[:loop_points]), 1))
+    slow, slow_cpu = (t * args.points / loop_points
+                      for t in _best_of(lambda: baseline(params, k[:loop_points]), max(1, args.repeats // 2)))
     # the two agree (sorted roots of the same quartic)
     sample = k[:: max(1, args.points // 2000)]
     ours = np.sort_complex(dispersion(params, sample).omega)
@@ -65,7 +66,7 @@ def main() -> None:
     print(f"k-points                     : {args.points}")
     print(f"trainss.dispersion           : {fast:.3f} s wall, {fast_cpu:.3f} s CPU  (best of {args.repeats})")
     print(f"per-k numpy.roots loop       : {slow:.3f} s wall, {slow_cpu:.3f} s CPU  "
-          f"(measured on {loop_points} points, scaled)")
+          f"(best of {max(1, args.repeats // 2)} on {loop_points} points, scaled)")
     print(f"speed-up                     : {slow / fast:.1f}x wall, {slow_cpu / fast_cpu:.1f}x CPU  "
           "(goal >= 20x, and < 0.5 s)")
     print(f"largest relative difference  : {error:.1e}")

@@ -226,7 +226,7 @@ class BlochBlocks:
 def _periodic(minus: np.ndarray, middle: np.ndarray, plus: np.ndarray, k: ArrayLike) -> np.ndarray:
     """minus e^{ik} + middle + plus e^{-ik}, stacked over k (n_k, 2, 2)."""
     phase = np.exp(1j * np.atleast_1d(np.asarray(k, dtype=complex)))[:, None, None]
-    return middle[None] + minus[None] * phase + plus[None] / phase
+    return middle[None] + minus[None] * phase + plus[None] * (1 / phase)
 
 
 # ---- backends ------------------------------------------------------------------------------

@@ -118,53 +118,90 @@ def _companion_roots(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
     return -1j * np.linalg.eigvals(A)
 
 
-def _cubic_largest_root(B: np.ndarray, C: np.ndarray, D: np.ndarray) -> np.ndarray:
-    """Largest-magnitude root of y^3 + B y^2 + C y + D (Cardano, then a Newton step)."""
-    P = C - B * B / 3
-    Q = 2 * B**3 / 27 - B * C / 3 + D
-    disc = np.sqrt(Q * Q / 4 + P**3 / 27)
-    w = np.where(np.abs(-Q / 2 + disc) >= np.abs(-Q / 2 - disc), -Q / 2 + disc, -Q / 2 - disc)
-    u = w ** (1 / 3) * np.exp(2j * math.pi / 3 * np.arange(3))[:, None]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        y = np.where(u != 0, u - P / (3 * u), 0) - B / 3
-    y = np.take_along_axis(y, np.argmax(np.abs(y), 0)[None], 0)[0]
+def _power(z: np.ndarray) -> np.ndarray:
+    """|z|^2, real."""
+    return z.real * z.real + z.imag * z.imag
+
+
+def _cube_root(z: np.ndarray) -> np.ndarray:
+    """Principal cube root, from |z| and arg z (three times faster than ``z ** (1/3)``)."""
+    size, angle = np.cbrt(np.abs(z)), np.angle(z) * (1 / 3)
+    root = np.empty_like(z)
+    root.real, root.imag = size * np.cos(angle), size * np.sin(angle)
+    return root
+
+
+def _safe_divide(top: np.ndarray, bottom: np.ndarray) -> np.ndarray:
+    """top / bottom, and 0 where bottom = 0."""
+    bottom = np.asarray(bottom)
+    return np.divide(top, bottom, out=np.zeros(np.broadcast_shapes(np.shape(top), bottom.shape), dtype=complex),
+                     where=bottom != 0)
+
+
+_CUBE_ROOTS_OF_UNITY = np.exp(2j * math.pi / 3 * np.arange(3))
+
+
+def _cubic_largest_root(B, C, D) -> np.ndarray:
+    """Largest-magnitude root of y^3 + B y^2 + C y + D (Cardano, then a Newton step).
+
+    The coefficients broadcast (scalars or arrays); so do the quartic's below,
+    since M, and in a dispersion sweep C, are the same at every k.
+    """
+    P = C - (1 / 3) * B * B
+    Q = ((2 / 27) * B * B - (1 / 3) * C) * B + D
+    disc = np.sqrt(0.25 * Q * Q + (1 / 27) * P * P * P)
+    plus, minus = -0.5 * Q + disc, -0.5 * Q - disc
+    u = _cube_root(np.where(_power(plus) >= _power(minus), plus, minus))
+    # the roots u w - P/(3 u w) - B/3 over the cube roots of unity w (u = 0: the triple root -B/3)
+    v = _safe_divide((1 / 3) * P, u)
+    y0, y1, y2 = (u * w - v * w.conjugate() - (1 / 3) * B for w in _CUBE_ROOTS_OF_UNITY)
+    size0, size1, size2 = _power(y0), _power(y1), _power(y2)
+    y = np.where(size2 > np.maximum(size0, size1), y2, np.where(size1 > size0, y1, y0))
     slope = (3 * y + 2 * B) * y + C
-    return y - np.where(slope != 0, (((y + B) * y + C) * y + D) / np.where(slope != 0, slope, 1), 0)
+    return y - _safe_divide(((y + B) * y + C) * y + D, slope)
 
 
-def _quartic_roots(coeffs: np.ndarray) -> np.ndarray:
-    """Roots (n, 4) of stacked quartics (n, 5), by Ferrari's method and Newton polishing."""
-    a, b, c, d = (coeffs[:, i] / coeffs[:, 0] for i in range(1, 5))
-    p = b - 3 * a * a / 8
-    q = c - a * b / 2 + a**3 / 8
-    r = d - a * c / 4 + a * a * b / 16 - 3 * a**4 / 256
+def _quartic_roots(coeffs: tuple) -> np.ndarray:
+    """Roots (n, 4) of c0 s^4 + c1 s^3 + ... + c4, by Ferrari's method and Newton polishing.
+
+    ``coeffs`` holds (c0, ..., c4), scalars or arrays (n,) that broadcast.
+    """
+    c0, c1, c2, c3, c4 = coeffs
+    lead = 1 / c0
+    a, b, c, d = c1 * lead, c2 * lead, c3 * lead, c4 * lead
+    aa = a * a
+    p = b - 0.375 * aa
+    q = c - 0.5 * a * b + 0.125 * aa * a
+    r = d - 0.25 * a * c + 0.0625 * aa * b - (3 / 256) * aa * aa
     # t^4 + p t^2 + q t + r = (t^2 + p/2 + m)^2 - (sigma t - q/(2 sigma))^2 with sigma^2 = 2m,
     # m a root of the resolvent cubic; the largest one keeps sigma away from zero
-    m = _cubic_largest_root(p, p * p / 4 - r, -q * q / 8)
+    m = _cubic_largest_root(p, 0.25 * p * p - r, -0.125 * q * q)
     sigma = np.sqrt(2 * m)
-    h = np.where(sigma != 0, q / np.where(sigma != 0, sigma, 1), 0)
-    d1, d2 = np.sqrt(-2 * m - 2 * p - 2 * h), np.sqrt(-2 * m - 2 * p + 2 * h)
-    s = np.stack([sigma + d1, sigma - d1, -sigma + d2, -sigma - d2], -1) / 2 - a[:, None] / 4
+    h = _safe_divide(q, sigma)
+    d1, d2 = np.sqrt(-2 * (m + p + h)), np.sqrt(-2 * (m + p - h))
+    shift = -0.25 * a
+    s = np.stack(np.broadcast_arrays(sigma + d1, sigma - d1, d2 - sigma, -sigma - d2), -1)
+    s = 0.5 * s + np.asarray(shift)[..., None]
     # one Newton step on the original polynomial restores the digits the shifts cost
-    c0, c1, c2, c3, c4 = (coeffs[:, i:i + 1] for i in range(5))
+    c0, c1, c2, c3, c4 = (np.asarray(x)[..., None] for x in coeffs)
     slope = ((4 * c0 * s + 3 * c1) * s + 2 * c2) * s + c3
     value = (((c0 * s + c1) * s + c2) * s + c3) * s + c4
-    return s - np.where(slope != 0, value / np.where(slope != 0, slope, 1), 0)
+    return s - _safe_divide(value, slope)
 
 
-def _is_complete_root_set(s: np.ndarray, coeffs: np.ndarray, rtol: float = 1e-9) -> np.ndarray:
+def _is_complete_root_set(s: np.ndarray, coeffs: tuple, rtol: float = 1e-9) -> np.ndarray:
     """True where four roots reproduce the quartic's coefficients (Vieta), per row."""
     # written out over the four columns: reductions along a length-4 axis are slow
     s0, s1, s2, s3 = (s[:, i] for i in range(4))
     size = np.abs(s)
     scale = np.maximum(np.maximum(size[:, 0], size[:, 1]), np.maximum(size[:, 2], size[:, 3]))
     e1 = (s0 + s1) + (s2 + s3)
-    e2 = (e1 * e1 - ((s0 * s0 + s1 * s1) + (s2 * s2 + s3 * s3))) / 2
+    e2 = 0.5 * (e1 * e1 - ((s0 * s0 + s1 * s1) + (s2 * s2 + s3 * s3)))
     e4 = (s0 * s1) * (s2 * s3)
-    lead = coeffs[:, 0]
-    return ((np.abs(e1 + coeffs[:, 1] / lead) <= rtol * scale)
-            & (np.abs(e2 - coeffs[:, 2] / lead) <= rtol * scale**2)
-            & (np.abs(e4 - coeffs[:, 4] / lead) <= rtol * scale**4))
+    lead = 1 / coeffs[0]
+    return ((np.abs(e1 + coeffs[1] * lead) <= rtol * scale)
+            & (np.abs(e2 - coeffs[2] * lead) <= rtol * scale * scale)
+            & (np.abs(e4 - coeffs[4] * lead) <= rtol * (scale * scale) * (scale * scale)))
 
 
 def _roots(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
@@ -177,18 +214,16 @@ def _roots(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
     coefficients to 1e-9 (near multiple roots) are solved again through the
     companion matrix's eigenvalues.
     """
-    n = K.shape[0]
     m = [[M[i, j] for j in range(2)] for i in range(2)]
     c = [[C[..., i, j] for j in range(2)] for i in range(2)]
     k = [[K[:, i, j] for j in range(2)] for i in range(2)]
     # det of [[m s^2 + c s + k]] for a 2 x 2 matrix polynomial, highest power first
-    coeffs = np.empty((n, 5), dtype=complex)
-    coeffs[:, 0] = m[0][0] * m[1][1] - m[0][1] * m[1][0]
-    coeffs[:, 1] = m[0][0] * c[1][1] + c[0][0] * m[1][1] - m[0][1] * c[1][0] - c[0][1] * m[1][0]
-    coeffs[:, 2] = (m[0][0] * k[1][1] + c[0][0] * c[1][1] + k[0][0] * m[1][1]
-                    - m[0][1] * k[1][0] - c[0][1] * c[1][0] - k[0][1] * m[1][0])
-    coeffs[:, 3] = c[0][0] * k[1][1] + k[0][0] * c[1][1] - c[0][1] * k[1][0] - k[0][1] * c[1][0]
-    coeffs[:, 4] = k[0][0] * k[1][1] - k[0][1] * k[1][0]
+    coeffs = (m[0][0] * m[1][1] - m[0][1] * m[1][0],
+              m[0][0] * c[1][1] + c[0][0] * m[1][1] - m[0][1] * c[1][0] - c[0][1] * m[1][0],
+              (m[0][0] * k[1][1] + c[0][0] * c[1][1] + k[0][0] * m[1][1]
+               - m[0][1] * k[1][0] - c[0][1] * c[1][0] - k[0][1] * m[1][0]),
+              c[0][0] * k[1][1] + k[0][0] * c[1][1] - c[0][1] * k[1][0] - k[0][1] * c[1][0],
+              k[0][0] * k[1][1] - k[0][1] * k[1][0])
     s = _quartic_roots(coeffs)
     bad = ~_is_complete_root_set(s, coeffs)
     omega = -1j * s
@@ -210,9 +245,11 @@ def _shapes_and_slopes(M, C, K, dK_dk, dC_dk, omega):
     """
     minus_w2, iw = -(omega * omega), 1j * omega
     pairs = ((0, 0), (0, 1), (1, 0), (1, 1))
-    a, b, c, d = (minus_w2 * M[i, j] + iw * C[:, i, j, None] + K[:, i, j, None] for i, j in pairs)
-    first_power = d.real**2 + d.imag**2 + c.real**2 + c.imag**2
-    second_power = b.real**2 + b.imag**2 + a.real**2 + a.imag**2
+    # (M is diagonal in this model, and its zero entries are skipped)
+    a, b, c, d = (K[:, i, j, None] + iw * C[..., i, j, None] + (minus_w2 * M[i, j] if M[i, j] else 0)
+                  for i, j in pairs)
+    first_power = _power(d) + _power(c)
+    second_power = _power(b) + _power(a)
     first_col = first_power >= second_power
     right = np.empty(omega.shape + (2,), dtype=complex)
     np.negative(b, out=right[..., 0])
@@ -224,7 +261,7 @@ def _shapes_and_slopes(M, C, K, dK_dk, dC_dk, omega):
     if dK_dk is None:
         return right, np.full_like(omega, np.nan)
     minus_2w = -2 * omega
-    a_w, b_w, c_w, d_w = (minus_2w * M[i, j] + 1j * C[:, i, j, None] for i, j in pairs)
+    a_w, b_w, c_w, d_w = (1j * C[..., i, j, None] + (minus_2w * M[i, j] if M[i, j] else 0) for i, j in pairs)
     a_k, b_k, c_k, d_k = (dK_dk[:, i, j, None] if dC_dk is None else dK_dk[:, i, j, None] + iw * dC_dk[:, i, j, None]
                           for i, j in pairs)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -234,11 +271,13 @@ def _shapes_and_slopes(M, C, K, dK_dk, dC_dk, omega):
 
 def _normalised_shapes(v: np.ndarray, M: np.ndarray) -> np.ndarray:
     """Mode shapes (Y, A) scaled to unit kinetic-energy norm, the larger component real > 0."""
-    power = v.real**2 + v.imag**2
-    norm = np.sqrt(M[0, 0] * power[..., 0] + M[1, 1] * power[..., 1])
-    pivot = np.where(power[..., 0] >= power[..., 1], v[..., 0], v[..., 1])
-    scale = np.where(norm > 0, norm, 1.0) * np.where(pivot != 0, pivot / np.where(pivot != 0, np.abs(pivot), 1), 1)
-    return v / scale[..., None]
+    power_y, power_a = _power(v[..., 0]), _power(v[..., 1])
+    larger_y = power_y >= power_a
+    pivot = np.where(larger_y, v[..., 0], v[..., 1])
+    # v / (norm pivot/|pivot|) = v conj(pivot) / (norm |pivot|); a zero pivot is a zero v, left as it is
+    size = np.sqrt((M[0, 0] * power_y + M[1, 1] * power_a) * np.where(larger_y, power_y, power_a))
+    factor = np.divide(pivot.conj(), size, out=np.ones_like(pivot), where=size > 0)
+    return v * factor[..., None]
 
 
 def _gather(values: np.ndarray, index: np.ndarray) -> np.ndarray:
@@ -333,7 +372,7 @@ def _follow(omega: np.ndarray, shapes: np.ndarray, M: np.ndarray) -> np.ndarray:
     passed[doubtful + 1] = 1
     sorted_index = np.concatenate([np.arange(4)[None], prefix])[np.cumsum(passed)]
     # branches are labelled by the roots' order as solved at the first point
-    return _compose(order, sorted_index[:, np.argsort(order[0])])
+    return _gather(order, sorted_index[:, np.argsort(order[0])])
 
 
 def _sorted_steps(omega: np.ndarray, shapes: np.ndarray, M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -368,14 +407,18 @@ def _sorted_steps(omega: np.ndarray, shapes: np.ndarray, M: np.ndarray) -> tuple
     return order, ~(kept - (4 - 2 * nearest) > _STEP_MARGIN)
 
 
-def _mode_order(omega: np.ndarray, energy: np.ndarray, at_first: bool) -> np.ndarray:
+def _lateral_fraction(shapes: np.ndarray, M: np.ndarray) -> np.ndarray:
+    """The lateral share M_yy |Y|^2 of the kinetic energy of shapes of unit kinetic-energy norm."""
+    return M[0, 0] * _power(shapes[..., 0])
+
+
+def _mode_order(omega: np.ndarray, fraction: np.ndarray, at_first: bool) -> np.ndarray:
     """Order of the followed branches: Mode 1 pair, then Mode 2, each by Re(omega) at the first point.
 
-    ``energy`` (n, 4, 2) holds the lateral and yaw kinetic energies of each
-    branch; Mode 1 is the pair of larger lateral fraction, averaged along the
-    curves, or at the first point only when ``at_first``.
+    ``fraction`` (n, 4) is each branch's lateral kinetic-energy fraction; Mode 1
+    is the pair of larger fraction, averaged along the curves, or at the first
+    point only when ``at_first``.
     """
-    fraction = energy[..., 0] / (energy[..., 0] + energy[..., 1])
     translational = fraction[0] if at_first else fraction.mean(0)
     by_mode = np.argsort(-translational, kind="stable")
     pairs = [by_mode[:2], by_mode[2:]]
@@ -391,26 +434,31 @@ class _Roots:
 
 def _solve_cells(M, C, K, dK_dk=None, dC_dk=None) -> _Roots:
     """Roots, shapes and d omega/dk (complex, closed form) for stacked K (and C)."""
-    C = np.broadcast_to(C, K.shape)
     omega = _roots(M, C, K)
     right, slope = _shapes_and_slopes(M, C, K, dK_dk, dC_dk, omega)
     return _Roots(omega=omega, shapes=_normalised_shapes(right, M), domega_dk=slope)
 
 
 def _cells_at(blocks: BlochBlocks, k: np.ndarray) -> _Roots:
-    """`_cells_in_cache` over blocks of `_CHUNK` points, concatenated."""
+    """`_cells_in_cache` over blocks of `_CHUNK` points."""
     if k.size <= _CHUNK:
         return _cells_in_cache(blocks, k)
-    parts = [_cells_in_cache(blocks, k[start:start + _CHUNK]) for start in range(0, k.size, _CHUNK)]
-    return _Roots(*(np.concatenate([getattr(part, name) for part in parts]) for name in ("omega", "shapes", "domega_dk")))
+    roots = _Roots(np.empty((k.size, 4), dtype=complex), np.empty((k.size, 4, 2), dtype=complex),
+                   np.empty((k.size, 4), dtype=complex))
+    for start in range(0, k.size, _CHUNK):
+        part = _cells_in_cache(blocks, k[start:start + _CHUNK])
+        for name in ("omega", "shapes", "domega_dk"):
+            getattr(roots, name)[start:start + _CHUNK] = getattr(part, name)
+    return roots
 
 
 def _cells_in_cache(blocks: BlochBlocks, k: np.ndarray) -> _Roots:
     phase = np.exp(1j * k)[:, None, None]
-    dK_dk = 1j * (blocks.K_minus[None] * phase - blocks.K_plus[None] / phase)
+    inverse = phase.conj()  # k is real
+    dK_dk = 1j * (blocks.K_minus[None] * phase - blocks.K_plus[None] * inverse)
     if not blocks.has_coupled_damping:
         return _solve_cells(blocks.M, blocks.C, blocks.stiffness(k), dK_dk)
-    dC_dk = 1j * (blocks.C_minus[None] * phase - blocks.C_plus[None] / phase)
+    dC_dk = 1j * (blocks.C_minus[None] * phase - blocks.C_plus[None] * inverse)
     return _solve_cells(blocks.M, blocks.damping(k), blocks.stiffness(k), dK_dk, dC_dk)
 
 
@@ -537,11 +585,10 @@ def _dispersion_from_blocks(blocks: BlochBlocks, k: np.ndarray, car_length: floa
     ascending = bool(np.all(order[1:] > order[:-1]))
     roots = _cells_at(blocks, k if ascending else k[order])
     index = _follow(roots.omega, roots.shapes, blocks.M)
-    energy = (roots.shapes.real**2 + roots.shapes.imag**2) * np.diag(blocks.M)
     index = index[:, _mode_order(_gather(roots.omega[:1], index[:1]),
-                                 _gather(energy, index), at_first=False)]
+                                 _gather(_lateral_fraction(roots.shapes, blocks.M), index), at_first=False)]
     # within each mode, the larger Re(omega) first at every k (the two only meet where Re omega = 0)
-    real = _gather(roots.omega, index).real
+    real = _gather(np.ascontiguousarray(roots.omega.real), index)
     for first in (0, 2):
         swap = real[:, first] < real[:, first + 1]
         index[swap, first:first + 2] = index[swap][:, [first + 1, first]]
@@ -1140,8 +1187,7 @@ def wave_loci(params: TrainParameters, k: float, speeds: ArrayLike, *, k0: float
     _car_length(params)
     blocks, roots = _cells_versus_speed(params, k, speeds, without)
     roots = _reorder(roots, _follow(roots.omega, roots.shapes, blocks.M))
-    energy = (roots.shapes.real**2 + roots.shapes.imag**2) * np.diag(blocks.M)
-    roots = _reorder(roots, _mode_order(roots.omega, energy, at_first=True)[None])
+    roots = _reorder(roots, _mode_order(roots.omega, _lateral_fraction(roots.shapes, blocks.M), at_first=True)[None])
     margin = GROWTH_ROUND_OFF * np.abs(roots.omega).max(-1)
     unstable = (-roots.omega.imag).max(-1) - margin > 0
     starts = np.flatnonzero(~unstable[:-1] & unstable[1:])
