@@ -178,10 +178,12 @@ def _quartic_roots(coeffs: tuple) -> np.ndarray:
     m = _cubic_largest_root(p, 0.25 * p * p - r, -0.125 * q * q)
     sigma = np.sqrt(2 * m)
     h = _safe_divide(q, sigma)
-    d1, d2 = np.sqrt(-2 * (m + p + h)), np.sqrt(-2 * (m + p - h))
-    shift = -0.25 * a
-    s = np.stack(np.broadcast_arrays(sigma + d1, sigma - d1, d2 - sigma, -sigma - d2), -1)
-    s = 0.5 * s + np.asarray(shift)[..., None]
+    half_d1, half_d2 = 0.5 * np.sqrt(-2 * (m + p + h)), 0.5 * np.sqrt(-2 * (m + p - h))
+    # s = (+-sigma + d)/2 - a/4, written column by column
+    s = np.empty(np.shape(m) + (4,), dtype=complex)
+    for column, (centre, half_d) in enumerate(((0.5 * sigma - 0.25 * a, half_d1), (-0.5 * sigma - 0.25 * a, half_d2))):
+        np.add(centre, half_d, out=s[:, 2 * column])
+        np.subtract(centre, half_d, out=s[:, 2 * column + 1])
     # one Newton step on the original polynomial restores the digits the shifts cost
     c0, c1, c2, c3, c4 = (np.asarray(x)[..., None] for x in coeffs)
     slope = ((4 * c0 * s + 3 * c1) * s + 2 * c2) * s + c3
@@ -265,7 +267,7 @@ def _shapes_and_slopes(M, C, K, dK_dk, dC_dk, omega):
     a_k, b_k, c_k, d_k = (dK_dk[:, i, j, None] if dC_dk is None else dK_dk[:, i, j, None] + iw * dC_dk[:, i, j, None]
                           for i, j in pairs)
     with np.errstate(divide="ignore", invalid="ignore"):
-        slope = -(a_k * d + a * d_k - b_k * c - b * c_k) / (a_w * d + a * d_w - b_w * c - b * c_w)
+        slope = (b_k * c + b * c_k - a_k * d - a * d_k) / (a_w * d + a * d_w - b_w * c - b * c_w)
     return right, slope
 
 
