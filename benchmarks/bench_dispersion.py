@@ -46,30 +46,39 @@ def _best_of(fn, repeats: int) -> tuple[float, float]:
     return wall, cpu
 
 
+def measure(points: int = 100_000, repeats: int = 5) -> dict:
+    """Times (wall and CPU, s) of `trainss.dispersion` and of the loop, and their largest difference."""
+    params = preset("sakuma2008-table1-air", U=166.0)
+    k = np.linspace(-math.pi, math.pi, points)
+    dispersion(params, k[:1000])  # warm-up
+    ours, ours_cpu = _best_of(lambda: dispersion(params, k), repeats)
+    loop_points = min(points, 20_000)
+    loop_repeats = max(1, repeats // 2)
+    loop, loop_cpu = (t * points / loop_points
+                      for t in _best_of(lambda: baseline(params, k[:loop_points]), loop_repeats))
+    # the two agree (sorted roots of the same quartic)
+    sample = k[:: max(1, points // 2000)]
+    ours_omega = np.sort_complex(dispersion(params, sample).omega)
+    loop_omega = np.sort_complex(baseline(params, sample))
+    return dict(points=points, repeats=repeats, ours_s=ours, ours_cpu_s=ours_cpu, loop_s=loop, loop_cpu_s=loop_cpu,
+                loop_points=loop_points, loop_repeats=loop_repeats,
+                difference=float(np.max(np.abs(ours_omega - loop_omega)) / np.max(np.abs(loop_omega))))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--points", type=int, default=100_000, help="number of k-points (default 1e5)")
-    parser.add_argument("--repeats", type=int, default=5, help="best of this many runs (each side)")
+    parser.add_argument("--repeats", type=int, default=5, help="best of this many runs (the loop: half as many)")
     args = parser.parse_args()
-    params = preset("sakuma2008-table1-air", U=166.0)
-    k = np.linspace(-math.pi, math.pi, args.points)
-    dispersion(params, k[:1000])  # warm-up
-    fast, fast_cpu = _best_of(lambda: dispersion(params, k), args.repeats)
-    loop_points = min(args.points, 20_000)
-    slow, slow_cpu = (t * args.points / loop_points
-                      for t in _best_of(lambda: baseline(params, k[:loop_points]), max(1, args.repeats // 2)))
-    # the two agree (sorted roots of the same quartic)
-    sample = k[:: max(1, args.points // 2000)]
-    ours = np.sort_complex(dispersion(params, sample).omega)
-    theirs = np.sort_complex(baseline(params, sample))
-    error = float(np.max(np.abs(ours - theirs)) / np.max(np.abs(theirs)))
-    print(f"k-points                     : {args.points}")
-    print(f"trainss.dispersion           : {fast:.3f} s wall, {fast_cpu:.3f} s CPU  (best of {args.repeats})")
-    print(f"per-k numpy.roots loop       : {slow:.3f} s wall, {slow_cpu:.3f} s CPU  "
-          f"(best of {max(1, args.repeats // 2)} on {loop_points} points, scaled)")
-    print(f"speed-up                     : {slow / fast:.1f}x wall, {slow_cpu / fast_cpu:.1f}x CPU  "
-          "(goal >= 20x, and < 0.5 s)")
-    print(f"largest relative difference  : {error:.1e}")
+    r = measure(args.points, args.repeats)
+    print(f"k-points                     : {r['points']}")
+    print(f"trainss.dispersion           : {r['ours_s']:.3f} s wall, {r['ours_cpu_s']:.3f} s CPU  "
+          f"(best of {r['repeats']})")
+    print(f"per-k numpy.roots loop       : {r['loop_s']:.3f} s wall, {r['loop_cpu_s']:.3f} s CPU  "
+          f"(best of {r['loop_repeats']} on {r['loop_points']} points, scaled)")
+    print(f"speed-up                     : {r['loop_s'] / r['ours_s']:.1f}x wall, "
+          f"{r['loop_cpu_s'] / r['ours_cpu_s']:.1f}x CPU  (goal >= 20x, and < 0.5 s)")
+    print(f"largest relative difference  : {r['difference']:.1e}")
     print(f"load average (1 min)         : {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores "
           "(timings of a shared machine; the ratio is the robust number)")
 

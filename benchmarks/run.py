@@ -59,15 +59,13 @@ def _dispersion_rows() -> list[str]:
     import bench_dispersion
     from trainss import dispersion, preset
 
-    params = preset("sakuma2008-table1-air", U=166.0)
-    k = np.linspace(-math.pi, math.pi, 100_000)
-    dispersion(params, k[:1000])
-    ours_s, _ = long_trains.timed(lambda: dispersion(params, k), repeats=3)
-    memory = long_trains.peak_memory(lambda: dispersion(params, k))
-    share = 20_000
-    base_s, _ = long_trains.timed(lambda: bench_dispersion.baseline(params, k[:share]))
-    return [_row("dispersion, 1e5 k, both modes (`trainss.dispersion`)", ours_s, memory,
-                 "per-k `numpy.roots` loop", base_s * k.size / share, f"baseline timed on {share} k, scaled")]
+    r = bench_dispersion.measure()
+    k = np.linspace(-math.pi, math.pi, r["points"])
+    memory = long_trains.peak_memory(lambda: dispersion(preset("sakuma2008-table1-air", U=166.0), k))
+    return [_row("dispersion, 1e5 k, both modes (`trainss.dispersion`)", r["ours_s"], memory,
+                 "per-k `numpy.roots` loop", r["loop_s"],
+                 f"best of {r['repeats']}; baseline best of {r['loop_repeats']} on {r['loop_points']} k, scaled; "
+                 f"max rel. difference {r['difference']:.0e}")]
 
 
 def _stability_map_rows(points: int = 100) -> list[str]:
