@@ -274,12 +274,11 @@ def _shapes_and_slopes(M, C, K, dK_dk, dC_dk, omega):
 def _normalised_shapes(v: np.ndarray, M: np.ndarray) -> np.ndarray:
     """Mode shapes (Y, A) scaled to unit kinetic-energy norm, the larger component real > 0."""
     power_y, power_a = _power(v[..., 0]), _power(v[..., 1])
-    larger_y = power_y >= power_a
-    pivot = np.where(larger_y, v[..., 0], v[..., 1])
-    # v / (norm pivot/|pivot|) = v conj(pivot) / (norm |pivot|); a zero pivot is a zero v, left as it is
-    size = np.sqrt((M[0, 0] * power_y + M[1, 1] * power_a) * np.where(larger_y, power_y, power_a))
-    factor = np.divide(pivot.conj(), size, out=np.ones_like(pivot), where=size > 0)
-    return v * factor[..., None]
+    pivot = np.where(power_y >= power_a, v[..., 0], v[..., 1])
+    # v / (norm pivot/|pivot|) = v conj(pivot) / (norm |pivot|), with one real reciprocal; v = 0 stays 0
+    size = np.sqrt((M[0, 0] * power_y + M[1, 1] * power_a) * np.maximum(power_y, power_a))
+    inverse = np.divide(1.0, size, out=np.zeros_like(size), where=size > 0)
+    return v * (pivot.conj() * inverse)[..., None]
 
 
 def _gather(values: np.ndarray, index: np.ndarray) -> np.ndarray:
@@ -389,22 +388,22 @@ def _sorted_steps(omega: np.ndarray, shapes: np.ndarray, M: np.ndarray) -> tuple
     size = np.abs(sorted_omega)
     largest = np.maximum(np.maximum(size[:, 0], size[:, 1]), np.maximum(size[:, 2], size[:, 3]))
     scale = np.maximum(largest[:-1], largest[1:])
-    scale = np.where(scale > 0, scale, 1.0)
-    stay = np.abs(sorted_omega[1:] - sorted_omega[:-1]) / scale[:, None]
+    inverse_scale = 1 / np.where(scale > 0, scale, 1.0)
+    stay = np.abs(sorted_omega[1:] - sorted_omega[:-1]) * inverse_scale[:, None]
     re, im = sorted_omega.real[:-1], sorted_omega.imag[:-1]
     separation = math.inf
     for i, j in itertools.combinations(range(4), 2):
         separation = np.minimum(separation, (re[:, i] - re[:, j])**2 + (im[:, i] - im[:, j])**2)
-    nearest = np.maximum(np.sqrt(separation) / scale
+    nearest = np.maximum(np.sqrt(separation) * inverse_scale
                          - np.maximum(np.maximum(stay[:, 0], stay[:, 1]), np.maximum(stay[:, 2], stay[:, 3])), 0)
     # the similarity of each root with the same one at the next point, in real arithmetic (a zero
     # root gives nan, and its step is scored in full)
     y, a = sorted_shapes[..., 0], sorted_shapes[..., 1]
     overlap = M[0, 0] * (y[:-1].conj() * y[1:]) + M[1, 1] * (a[:-1].conj() * a[1:])
     with np.errstate(divide="ignore", invalid="ignore"):
-        agreement = (1 + (sorted_omega.real[:-1] * sorted_omega.real[1:] + sorted_omega.imag[:-1]
-                          * sorted_omega.imag[1:]) / (size[:-1] * size[1:])) / 2
-    kept = (overlap.real**2 + overlap.imag**2) * agreement - stay
+        agreement = 0.5 + 0.5 * (sorted_omega.real[:-1] * sorted_omega.real[1:] + sorted_omega.imag[:-1]
+                                 * sorted_omega.imag[1:]) / (size[:-1] * size[1:])
+    kept = _power(overlap) * agreement - stay
     kept = (kept[:, 0] + kept[:, 1]) + (kept[:, 2] + kept[:, 3])
     return order, ~(kept - (4 - 2 * nearest) > _STEP_MARGIN)
 
