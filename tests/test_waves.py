@@ -278,6 +278,17 @@ def test_transmission_bands_and_decay_match_the_infinite_train():
     np.testing.assert_allclose(decay, expected, rtol=1e-3)
 
 
+def test_coupler_dampers_attenuate_pass_band_waves_as_in_a_finite_train():
+    # Mode 2's pass band: undamped waves propagate; coupler dampers make them decay, and a 40-car
+    # train's response decays per car (away from its ends) by the infinite train's attenuation
+    p = VACUUM.replace(n_cars=40, c_eta=5.0e4, c_theta=5.0e6)
+    omega = 2 * math.pi * np.array([1.0, 1.2, 1.4])
+    assert np.all(wavenumbers(p.replace(c_eta=0.0, c_theta=0.0), omega).attenuation_db_per_car == 0)
+    expected = wavenumbers(p, omega).attenuation_db_per_car
+    assert np.all(expected > 5)
+    np.testing.assert_allclose(transmission(p, omega).decay_db_per_car(5, 25), expected, rtol=2e-3)
+
+
 def test_results_have_xarray_views():
     ds = dispersion(AIR.replace(U=100.0), np.linspace(-1, 1, 5)).to_xarray()
     assert ds["group_velocity"].attrs["units"] == "m/s" and ds.sizes["branch"] == 4
