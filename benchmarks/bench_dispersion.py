@@ -3,7 +3,9 @@
 Prints the time of `trainss.dispersion` (vectorised: closed-form quartic roots,
 eigenvector tracking, closed-form group velocities) and of the baseline measured
 in the same run: a per-k Python loop of `numpy.roots` on the quartic det D(omega, k)
-(frequencies only, no tracking). Run: ``python benchmarks/bench_dispersion.py``.
+(frequencies only, no tracking). The grid is ``linspace(-pi, pi)``, whose k < 0
+half `trainss.dispersion` mirrors from k > 0; the same number of points on
+[0, pi], solved at every k, is timed too. Run: ``python benchmarks/bench_dispersion.py``.
 """
 
 from __future__ import annotations
@@ -52,6 +54,9 @@ def measure(points: int = 100_000, repeats: int = 5) -> dict:
     k = np.linspace(-math.pi, math.pi, points)
     dispersion(params, k[:1000])  # warm-up
     ours, ours_cpu = _best_of(lambda: dispersion(params, k), repeats)
+    # a one-sided grid, solved at every k (a grid symmetric about 0 is solved on one half and mirrored)
+    one_sided = np.linspace(0.0, math.pi, points)
+    one_sided_s, one_sided_cpu = _best_of(lambda: dispersion(params, one_sided), repeats)
     loop_points = min(points, 20_000)
     loop_repeats = max(1, repeats // 2)
     loop, loop_cpu = (t * points / loop_points
@@ -61,7 +66,8 @@ def measure(points: int = 100_000, repeats: int = 5) -> dict:
     ours_omega = np.sort_complex(dispersion(params, sample).omega)
     loop_omega = np.sort_complex(baseline(params, sample))
     return dict(points=points, repeats=repeats, ours_s=ours, ours_cpu_s=ours_cpu, loop_s=loop, loop_cpu_s=loop_cpu,
-                loop_points=loop_points, loop_repeats=loop_repeats,
+                one_sided_s=one_sided_s, one_sided_cpu_s=one_sided_cpu, loop_points=loop_points,
+                loop_repeats=loop_repeats,
                 difference=float(np.max(np.abs(ours_omega - loop_omega)) / np.max(np.abs(loop_omega))))
 
 
@@ -78,6 +84,8 @@ def main() -> None:
           f"(best of {r['loop_repeats']} on {r['loop_points']} points, scaled)")
     print(f"speed-up                     : {r['loop_s'] / r['ours_s']:.1f}x wall, "
           f"{r['loop_cpu_s'] / r['ours_cpu_s']:.1f}x CPU  (goal >= 20x, and < 0.5 s)")
+    print(f"one-sided grid, k in [0, pi] : {r['one_sided_s']:.3f} s wall, {r['loop_s'] / r['one_sided_s']:.1f}x wall, "
+          f"{r['loop_cpu_s'] / r['one_sided_cpu_s']:.1f}x CPU  (no mirroring: every k solved)")
     print(f"largest relative difference  : {r['difference']:.1e}")
     print(f"load average (1 min)         : {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores "
           "(timings of a shared machine; the ratio is the robust number)")

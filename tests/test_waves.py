@@ -143,6 +143,19 @@ def test_coupler_dampers_enter_the_waves():
             assert _interior_residual(COUPLER_DAMPED, omega, np.exp(-1j * kk)) < 1e-10
 
 
+@pytest.mark.parametrize("params", [VACUUM, AIR.replace(U=166.0), COUPLER_DAMPED])
+def test_a_symmetric_grid_mirrored_from_its_half_equals_solving_every_k(params):
+    # linspace(-pi, pi) pairs k with -k to round-off; dispersion solves k >= 0 and mirrors the rest
+    k = np.linspace(-math.pi, math.pi, 2001)
+    assert not np.array_equal(k[:1000], -k[:1000:-1])  # pairs only to round-off
+    full = dispersion(params, k)
+    halves = [dispersion(params, part) for part in (k[:1000], k[1000:])]  # one-sided: solved at every k
+    for name in ("omega", "group_velocity", "shapes"):
+        direct = np.concatenate([getattr(h, name) for h in halves])
+        scale = np.abs(direct).max()
+        np.testing.assert_allclose(getattr(full, name), direct, rtol=0, atol=1e-12 * scale, err_msg=name)
+
+
 def test_eq7_quartic_gives_the_same_frequencies():
     # in air with flow and C_N != C_T, so every term of Eq. (7) is non-zero
     p = AIR.replace(U=_speed(50), C_N=AIR.C_T / 1.4)

@@ -61,6 +61,7 @@ _BAND_GRID = 1025  # grid points on [0, pi]; edges are then solved for, not read
 # points solved at a time: the complex temporaries of one block (some hundred of them) then stay in
 # the processor's cache instead of streaming through memory, which is 1.4 times faster at 1e5 points
 _CHUNK = 8192
+_MIRROR_ATOL = 8 * np.finfo(float).eps * math.pi  # k and -k' pair up to this (rad), in `_cells_at`
 
 
 # ---- input checks ---------------------------------------------------------------------------
@@ -194,16 +195,17 @@ def _quartic_roots(coeffs: tuple) -> np.ndarray:
 def _is_complete_root_set(s: np.ndarray, coeffs: tuple, rtol: float = 1e-9) -> np.ndarray:
     """True where four roots reproduce the quartic's coefficients (Vieta), per row."""
     # written out over the four columns: reductions along a length-4 axis are slow
+    # and in squared magnitudes (no square roots): |e| <= rtol S^j as |e|^2 <= rtol^2 (S^2)^j
     s0, s1, s2, s3 = (s[:, i] for i in range(4))
-    size = np.abs(s)
-    scale = np.maximum(np.maximum(size[:, 0], size[:, 1]), np.maximum(size[:, 2], size[:, 3]))
+    size2 = np.maximum(np.maximum(_power(s0), _power(s1)), np.maximum(_power(s2), _power(s3)))
     e1 = (s0 + s1) + (s2 + s3)
     e2 = 0.5 * (e1 * e1 - ((s0 * s0 + s1 * s1) + (s2 * s2 + s3 * s3)))
     e4 = (s0 * s1) * (s2 * s3)
-    lead = 1 / coeffs[0]
-    return ((np.abs(e1 + coeffs[1] * lead) <= rtol * scale)
-            & (np.abs(e2 - coeffs[2] * lead) <= rtol * scale * scale)
-            & (np.abs(e4 - coeffs[4] * lead) <= rtol * (scale * scale) * (scale * scale)))
+    lead, tol2 = 1 / coeffs[0], rtol * rtol
+    size4 = size2 * size2
+    return ((_power(e1 + coeffs[1] * lead) <= tol2 * size2)
+            & (_power(e2 - coeffs[2] * lead) <= tol2 * size4)
+            & (_power(e4 - coeffs[4] * lead) <= tol2 * (size4 * size4)))
 
 
 def _roots(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
@@ -441,12 +443,28 @@ def _solve_cells(M, C, K, dK_dk=None, dC_dk=None) -> _Roots:
 
 
 def _cells_at(blocks: BlochBlocks, k: np.ndarray) -> _Roots:
-    """`_cells_in_cache` over blocks of `_CHUNK` points."""
-    if k.size <= _CHUNK:
+    """Roots, shapes and d omega/dk at real k, in blocks of `_CHUNK` points.
+
+    The blocks are real, so D(-conj(omega), -k) = conj(D(omega, k)): the roots
+    at -k are -conj of those at k, with shapes conj(Q) and slopes
+    conj(d omega/dk). An ascending grid symmetric about k = 0, as
+    ``numpy.linspace(-pi, pi, n)``, is therefore solved on its k >= 0 half; its
+    points pair up to `_MIRROR_ATOL` (a few ulp), far below what that shift of
+    k moves a root by compared with the roots' own round-off.
+    """
+    n = k.size
+    half = n // 2
+    if half and np.all(np.abs(k[:half] + k[:n - half - 1:-1]) <= _MIRROR_ATOL):
+        upper = _cells_at(blocks, k[half:])
+        partners = slice(n - 2 * half, None)  # of k[i], i < half: k[n - 1 - i], in reverse order
+        return _Roots(np.concatenate([-upper.omega[partners][::-1].conj(), upper.omega]),
+                      np.concatenate([upper.shapes[partners][::-1].conj(), upper.shapes]),
+                      np.concatenate([upper.domega_dk[partners][::-1].conj(), upper.domega_dk]))
+    if n <= _CHUNK:
         return _cells_in_cache(blocks, k)
-    roots = _Roots(np.empty((k.size, 4), dtype=complex), np.empty((k.size, 4, 2), dtype=complex),
-                   np.empty((k.size, 4), dtype=complex))
-    for start in range(0, k.size, _CHUNK):
+    roots = _Roots(np.empty((n, 4), dtype=complex), np.empty((n, 4, 2), dtype=complex),
+                   np.empty((n, 4), dtype=complex))
+    for start in range(0, n, _CHUNK):
         part = _cells_in_cache(blocks, k[start:start + _CHUNK])
         for name in ("omega", "shapes", "domega_dk"):
             getattr(roots, name)[start:start + _CHUNK] = getattr(part, name)
@@ -622,6 +640,12 @@ def dispersion(params: TrainParameters, k: ArrayLike, *, without: Iterable[str] 
     Dispersion
         The four branches at every k (see `Dispersion` for their order).
 
+    Notes
+    -----
+    The roots at -k are -conj of those at k (the blocks are real), so a grid
+    symmetric about k = 0, such as ``numpy.linspace(-pi, pi, n)``, is solved on
+    its k >= 0 half and mirrored; its pairs need only agree to a few ulp.
+
     Examples
     --------
     >>> import numpy as np
@@ -777,6 +801,16 @@ def _sign_changes(values: np.ndarray) -> np.ndarray:
 
 
 def _brent(f, a: float, b: float) -> float:
+    """The root of f in [a, b] where the grid saw f change sign.
+
+    Where the curve is flat to round-off (a band of zero width), the grid's sign
+    change may be noise that f at a and b does not repeat (the grid's k < 0
+    half is mirrored from k > 0, see `_cells_at`); the end of smaller |f| is
+    then the answer.
+    """
+    fa, fb = f(a), f(b)
+    if np.sign(fa) * np.sign(fb) > 0:
+        return float(a if abs(fa) <= abs(fb) else b)
     return float(scipy.optimize.brentq(f, a, b, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200))
 
 
