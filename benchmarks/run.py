@@ -62,10 +62,12 @@ def _dispersion_rows() -> list[str]:
     r = bench_dispersion.measure()
     k = np.linspace(-math.pi, math.pi, r["points"])
     memory = long_trains.peak_memory(lambda: dispersion(preset("sakuma2008-table1-air", U=166.0), k))
-    return [_row("dispersion, 1e5 k, both modes (`trainss.dispersion`)", r["ours_s"], memory,
+    return [_row("dispersion, 1e5 k in [-pi, pi], both modes (`trainss.dispersion`)", r["ours_s"], memory,
                  "per-k `numpy.roots` loop", r["loop_s"],
                  f"best of {r['repeats']}; baseline best of {r['loop_repeats']} on {r['loop_points']} k, scaled; "
-                 f"max rel. difference {r['difference']:.0e}")]
+                 f"max rel. difference {r['difference']:.0e}; the k < 0 half mirrored from k > 0"),
+            _row("dispersion, 1e5 k in [0, pi] (every k solved)", r["one_sided_s"], None,
+                 "per-k `numpy.roots` loop", r["loop_s"], "same baseline")]
 
 
 def _stability_map_rows(points: int = 100) -> list[str]:
