@@ -162,8 +162,10 @@ class BlochBlocks:
         """
         return bool(np.any(self.C_minus) or np.any(self.C_plus))
 
-    def damping(self, k: ArrayLike) -> np.ndarray:
+    def damping(self, k: ArrayLike, *, with_slope: bool = False):
         """C(k) = C + C_- e^{ik} + C_+ e^{-ik}, shape (n_k, 2, 2).
+
+        With ``with_slope``, also dC/dk = i (C_- e^{ik} - C_+ e^{-ik}).
 
         Examples
         --------
@@ -176,10 +178,12 @@ class BlochBlocks:
         >>> bool(np.allclose(C[0, :, 0], bloch_blocks(params).C[:, 0]))
         True
         """
-        return _periodic(self.C_minus, self.C, self.C_plus, k)
+        return _periodic(self.C_minus, self.C, self.C_plus, k, with_slope)
 
-    def stiffness(self, k: ArrayLike) -> np.ndarray:
+    def stiffness(self, k: ArrayLike, *, with_slope: bool = False):
         """K(k) = K_0 + K_- e^{ik} + K_+ e^{-ik}, shape (n_k, 2, 2).
+
+        With ``with_slope``, also dK/dk = i (K_- e^{ik} - K_+ e^{-ik}).
 
         Examples
         --------
@@ -190,7 +194,7 @@ class BlochBlocks:
         >>> bool(np.allclose(K[0], K[0].conj().T))  # Hermitian without flow
         True
         """
-        return _periodic(self.K_minus, self.K_0, self.K_plus, k)
+        return _periodic(self.K_minus, self.K_0, self.K_plus, k, with_slope)
 
     def dynamic_stiffness(self, omega: ArrayLike, k: ArrayLike) -> np.ndarray:
         """D(omega, k) = K(k) - omega^2 M + i omega C(k), broadcast.
@@ -223,10 +227,12 @@ class BlochBlocks:
         return self.stiffness(k) - w * w * self.M + 1j * w * self.damping(k)
 
 
-def _periodic(minus: np.ndarray, middle: np.ndarray, plus: np.ndarray, k: ArrayLike) -> np.ndarray:
-    """minus e^{ik} + middle + plus e^{-ik}, stacked over k (n_k, 2, 2)."""
+def _periodic(minus: np.ndarray, middle: np.ndarray, plus: np.ndarray, k: ArrayLike, with_slope: bool):
+    """minus e^{ik} + middle + plus e^{-ik}, stacked over k (n_k, 2, 2), and its k-derivative if asked."""
     phase = np.exp(1j * np.atleast_1d(np.asarray(k, dtype=complex)))[:, None, None]
-    return middle[None] + minus[None] * phase + plus[None] * (1 / phase)
+    ahead, behind = minus[None] * phase, plus[None] * (1 / phase)
+    value = middle[None] + ahead + behind
+    return (value, 1j * (ahead - behind)) if with_slope else value
 
 
 # ---- backends ------------------------------------------------------------------------------

@@ -132,11 +132,11 @@ def _cube_root(z: np.ndarray) -> np.ndarray:
     return root
 
 
-def _safe_divide(top: np.ndarray, bottom: np.ndarray) -> np.ndarray:
+def _safe_divide(top, bottom) -> np.ndarray:
     """top / bottom, and 0 where bottom = 0."""
     bottom = np.asarray(bottom)
-    return np.divide(top, bottom, out=np.zeros(np.broadcast_shapes(np.shape(top), bottom.shape), dtype=complex),
-                     where=bottom != 0)
+    out = np.zeros(np.broadcast_shapes(np.shape(top), bottom.shape), dtype=np.result_type(top, bottom))
+    return np.divide(top, bottom, out=out, where=bottom != 0)
 
 
 _CUBE_ROOTS_OF_UNITY = np.exp(2j * math.pi / 3 * np.arange(3))
@@ -279,7 +279,7 @@ def _normalised_shapes(v: np.ndarray, M: np.ndarray) -> np.ndarray:
     pivot = np.where(power_y >= power_a, v[..., 0], v[..., 1])
     # v / (norm pivot/|pivot|) = v conj(pivot) / (norm |pivot|), with one real reciprocal; v = 0 stays 0
     size = np.sqrt((M[0, 0] * power_y + M[1, 1] * power_a) * np.maximum(power_y, power_a))
-    inverse = np.divide(1.0, size, out=np.zeros_like(size), where=size > 0)
+    inverse = _safe_divide(1.0, size)
     return v * (pivot.conj() * inverse)[..., None]
 
 
@@ -447,10 +447,10 @@ def _cells_at(blocks: BlochBlocks, k: np.ndarray) -> _Roots:
 
     The blocks are real, so D(-conj(omega), -k) = conj(D(omega, k)): the roots
     at -k are -conj of those at k, with shapes conj(Q) and slopes
-    conj(d omega/dk). An ascending grid symmetric about k = 0, as
-    ``numpy.linspace(-pi, pi, n)``, is therefore solved on its k >= 0 half; its
-    points pair up to `_MIRROR_ATOL` (a few ulp), far below what that shift of
-    k moves a root by compared with the roots' own round-off.
+    conj(d omega/dk). A grid whose i-th points from either end are k and -k,
+    as ``numpy.linspace(-pi, pi, n)``, is therefore solved on its second half
+    and mirrored. Its pairs need only agree to `_MIRROR_ATOL` (a few ulp): a
+    shift of k that small moves the roots less than their own round-off.
     """
     n = k.size
     half = n // 2
@@ -472,13 +472,11 @@ def _cells_at(blocks: BlochBlocks, k: np.ndarray) -> _Roots:
 
 
 def _cells_in_cache(blocks: BlochBlocks, k: np.ndarray) -> _Roots:
-    phase = np.exp(1j * k)[:, None, None]
-    inverse = phase.conj()  # k is real
-    dK_dk = 1j * (blocks.K_minus[None] * phase - blocks.K_plus[None] * inverse)
+    K, dK_dk = blocks.stiffness(k, with_slope=True)
     if not blocks.has_coupled_damping:
-        return _solve_cells(blocks.M, blocks.C, blocks.stiffness(k), dK_dk)
-    dC_dk = 1j * (blocks.C_minus[None] * phase - blocks.C_plus[None] * inverse)
-    return _solve_cells(blocks.M, blocks.damping(k), blocks.stiffness(k), dK_dk, dC_dk)
+        return _solve_cells(blocks.M, blocks.C, K, dK_dk)
+    C, dC_dk = blocks.damping(k, with_slope=True)
+    return _solve_cells(blocks.M, C, K, dK_dk, dC_dk)
 
 
 def _reorder(roots: _Roots, index: np.ndarray) -> _Roots:
