@@ -138,7 +138,8 @@ def test_interrupted_map_resumes_without_recomputing(tmp_path, monkeypatch, slow
     assert 3 <= len(finished) < SLOW_CHUNKS
     assert not out.exists()  # no half-written map
     calls = _count_chunks(monkeypatch)
-    resumed = stability_map(SLOW_TRAIN, SLOW_SWEEP, scheduler="serial", progress=False, out=out, resume=True)
+    with pytest.warns(RuntimeWarning, match=f"took over the lock .* pid {child.pid} "):  # the killed run's
+        resumed = stability_map(SLOW_TRAIN, SLOW_SWEEP, scheduler="serial", progress=False, out=out, resume=True)
     assert sorted(calls) == sorted(set(range(SLOW_CHUNKS)) - set(finished))  # nothing finished is recomputed
     xr.testing.assert_identical(resumed, slow_reference)
     xr.testing.assert_identical(xr.load_dataset(out, engine="scipy"), slow_reference)

@@ -4,6 +4,7 @@ The model is the lumped-parameter Timoshenko-beam (LTB) train of Sakuma,
 Paidoussis & Price (2008). Everything public is re-exported here.
 """
 
+from .errors import *  # noqa: F401,F403
 from .parameters import *  # noqa: F401,F403
 from .presets import *  # noqa: F401,F403
 from .model import *  # noqa: F401,F403

@@ -41,6 +41,8 @@ import numpy as np
 import scipy.linalg
 import scipy.optimize
 
+from ._arguments import check_instance, check_params
+from .errors import InputError
 from .forcing import TravellingForce, generalized_forces
 from .model import assemble
 from .parameters import PER_CAR_FIELDS, TrainParameters
@@ -101,20 +103,20 @@ class DesignError(RuntimeError):
 def _check_nonnegative(name: str, value: Any, unit: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
             or not math.isfinite(float(value)) or float(value) < 0:
-        raise ValueError(f"{name} = {value!r} is out of range; allowed range [0, inf) {unit}".rstrip())
+        raise InputError(f"{name} = {value!r} is out of range; allowed range [0, inf) {unit}".rstrip())
     return float(value)
 
 
 def _check_count(name: str, value: Any, minimum: int) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise ValueError(f"{name} = {value!r} is out of range; allowed range: integers >= {minimum}")
+        raise InputError(f"{name} = {value!r} is out of range; allowed range: integers >= {minimum}")
     return int(value)
 
 
 def _check_speeds(speeds: Any) -> np.ndarray:
     speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
     if speeds.ndim != 1 or speeds.size == 0 or np.any(~np.isfinite(speeds) | (speeds <= 0)):
-        raise ValueError(f"speeds = {speeds!r} is out of range; allowed: a non-empty 1-D array "
+        raise InputError(f"speeds = {speeds!r} is out of range; allowed: a non-empty 1-D array "
                          f"of speeds in (0, inf) m/s")
     return np.unique(speeds)
 
@@ -136,8 +138,9 @@ def design_band(params: TrainParameters, band: float = 0.1, n_speeds: int = 11) 
     >>> [round(float(v), 2) for v in speeds]
     [31.81, 35.35, 38.88]
     """
+    check_params(params)
     if isinstance(band, bool) or not isinstance(band, (int, float)) or not 0 < band < 1:
-        raise ValueError(f"band = {band!r} is out of range; allowed range (0, 1)")
+        raise InputError(f"band = {band!r} is out of range; allowed range (0, 1)")
     n_speeds = _check_count("n_speeds", n_speeds, 2)
     from .waves import bands
 
@@ -173,26 +176,26 @@ def _blocks(params: TrainParameters, variables: Sequence[str], layout) -> tuple[
         variables = tuple(v.strip() for v in variables.split(","))
     variables = tuple(variables)
     if not variables:
-        raise ValueError(f"variables = {variables!r} is empty; choose from {DAMPERS}")
+        raise InputError(f"variables = {variables!r} is empty; choose from {DAMPERS}")
     for name in variables:
         if name not in DAMPERS:
-            raise ValueError(f"variables: {name!r} is not a damper; choose from {DAMPERS}")
+            raise InputError(f"variables: {name!r} is not a damper; choose from {DAMPERS}")
     if len(set(variables)) != len(variables):
-        raise ValueError(f"variables = {variables!r} repeats a damper")
+        raise InputError(f"variables = {variables!r} repeats a damper")
     layouts = dict(layout) if isinstance(layout, Mapping) else {name: layout for name in variables}
     unknown = set(layouts) - set(variables)
     if unknown:
-        raise ValueError(f"layout names {sorted(unknown)}, which are not design variables {variables}")
+        raise InputError(f"layout names {sorted(unknown)}, which are not design variables {variables}")
     n = params.n_cars
     blocks, start = [], 0
     for name in variables:
         kind = layouts.get(name, "uniform")
         if kind not in LAYOUTS:
-            raise ValueError(f"layout[{name!r}] = {kind!r} is not valid; choose from {LAYOUTS}")
+            raise InputError(f"layout[{name!r}] = {kind!r} is not valid; choose from {LAYOUTS}")
         per_car = name in PER_CAR_FIELDS
         elements = n if per_car else n - 1
         if elements == 0:
-            raise ValueError(f"variables: {name!r} is a coupler damper, but n_cars = 1 has no joint")
+            raise InputError(f"variables: {name!r} is a coupler damper, but n_cars = 1 has no joint")
         arms = np.ones(elements) if per_car or name == "c_eta" else _joint_arms(params)
         # a rotational damper counts as the translational damper c_theta / l*^2
         unit_weight = 1.0 / arms**2 if name == "c_theta" else np.ones(elements)
@@ -323,12 +326,12 @@ class DamperProblem:
         """
         missing = [b.name for b in self._blocks if b.name not in values]
         if missing:
-            raise ValueError(f"values lack design variable(s) {missing}")
+            raise InputError(f"values lack design variable(s) {missing}")
         x = np.empty(self.size)
         for b in self._blocks:
             v = np.asarray(values[b.name], dtype=float)
             if b.layout == "uniform" and v.size != 1:
-                raise ValueError(f"{b.name} is uniform: give one value, not {v.size}")
+                raise InputError(f"{b.name} is uniform: give one value, not {v.size}")
             x[b.start:b.stop] = np.broadcast_to(v, (b.count,)) / b.scale
         return x
 
@@ -433,7 +436,7 @@ class DamperProblem:
         """
         if "h2sq" not in self._functions:
             if self.params.n_cars > H2_MAX_CARS:
-                raise ValueError(f"n_cars = {self.params.n_cars} is out of range for the H2 norm; allowed "
+                raise InputError(f"n_cars = {self.params.n_cars} is out of range for the H2 norm; allowed "
                                  f"range 1..{H2_MAX_CARS} (the Lyapunov solve has (4N)^2 unknowns)")
             self._functions.update(_h2_functions(self))
         h2sq = float(self._functions["h2sq"](self.to_vector(values)))
@@ -560,25 +563,30 @@ def damper_problem(params: TrainParameters, force: TravellingForce | None = None
     >>> bool(abs(amps - prob.amplitudes_numpy(prob.baseline_values())).max() < 1e-12)
     True
     """
-    if not isinstance(params, TrainParameters):
-        raise ValueError(f"params = {params!r} is not a TrainParameters")
+    check_params(params)
+    if force is not None:
+        check_instance("force", force, TravellingForce, "give a trainss.TravellingForce(wavelength=...)")
     blocks = _blocks(params, variables, layout)
     variables = tuple(b.name for b in blocks)
     if objective not in OBJECTIVES:
-        raise ValueError(f"objective = {objective!r} is not valid; choose from {OBJECTIVES}")
+        raise InputError(f"objective = {objective!r} is not valid; choose from {OBJECTIVES}")
     if objective == "h2" and params.n_cars > H2_MAX_CARS:
-        raise ValueError(f"n_cars = {params.n_cars} is out of range for objective='h2'; allowed "
+        raise InputError(f"n_cars = {params.n_cars} is out of range for objective='h2'; allowed "
                          f"range 1..{H2_MAX_CARS} (the Lyapunov solve has (4N)^2 unknowns)")
     for name, groups, valid in (("h2_inputs", h2_inputs, ("Fy", "Mz")), ("h2_outputs", h2_outputs, ("y", "alpha"))):
         if isinstance(groups, str) or not groups or any(g not in valid for g in groups) \
                 or len(set(groups)) != len(groups):
-            raise ValueError(f"{name} = {groups!r} is not valid; choose a non-empty subset of {valid}")
+            raise InputError(f"{name} = {groups!r} is not valid; choose a non-empty subset of {valid}")
     yaw_weight = _check_nonnegative("yaw_weight", yaw_weight, "m")
     sigma = _check_nonnegative("sigma", sigma, "1/s")
     force = TravellingForce(wavelength=2 * float(np.mean(params.per_car("car_length")))) \
         if force is None else force
     if not isinstance(force, TravellingForce) or force.wavelength is None:
-        raise ValueError(f"force = {force!r} must be a TravellingForce with a wavelength")
+        raise InputError(f"force = {force!r} must be a TravellingForce with a wavelength")
+    if objective == "peak" and force.amplitude(params) == 0:
+        raise InputError(f"the travelling force is zero (F_E = C_E rho_f a U^2/2 with C_E = {force.C_E:g}, "
+                         f"rho_f = {params.rho_f:g} kg/m^3, U = {params.U:g} m/s), so every design has a "
+                         "zero peak: give a train in air (rho_f > 0) moving at U > 0, and C_E > 0")
     speeds = design_band(params, band, n_speeds) if speeds is None else speeds
     speeds = _check_speeds(speeds)
     force = dataclasses.replace(force, speed=float(speeds[0]), frequency=None, strouhal=None,
@@ -589,18 +597,18 @@ def damper_problem(params: TrainParameters, force: TravellingForce | None = None
     bounds = dict(bounds or {})
     unknown = set(bounds) - set(variables)
     if unknown:
-        raise ValueError(f"bounds name {sorted(unknown)}, which are not design variables {variables}")
+        raise InputError(f"bounds name {sorted(unknown)}, which are not design variables {variables}")
     if isinstance(budget, str):
         if budget != "baseline":
-            raise ValueError(f"budget = {budget!r} is not valid; give a number (N s/m), 'baseline' or None")
+            raise InputError(f"budget = {budget!r} is not valid; give a number (N s/m), 'baseline' or None")
         budget = _budget_of(blocks, {b.name: getattr(params, b.name) for b in blocks})
         if budget <= 0:
-            raise ValueError(f"budget = 'baseline' is 0 N s/m for variables {variables}: the train has "
+            raise InputError(f"budget = 'baseline' is 0 N s/m for variables {variables}: the train has "
                              "none of these dampers; give a budget in (0, inf) N s/m")
     elif budget is not None:
         budget = _check_nonnegative("budget", budget, "N s/m")
         if budget == 0:
-            raise ValueError("budget = 0 is out of range; allowed range (0, inf) N s/m, or None")
+            raise InputError("budget = 0 is out of range; allowed range (0, inf) N s/m, or None")
     resolved = {}
     for b in blocks:
         unit = "N m s/rad" if b.name == "c_theta" else "N s/m"
@@ -610,15 +618,15 @@ def damper_problem(params: TrainParameters, force: TravellingForce | None = None
         lo = _check_nonnegative(f"bounds[{b.name!r}] lower", lo, unit)
         if isinstance(hi, bool) or not isinstance(hi, (int, float, np.integer, np.floating)) \
                 or not math.isfinite(float(hi)):
-            raise ValueError(f"bounds[{b.name!r}] upper = {hi!r} is out of range; allowed range [lower, inf) {unit}")
+            raise InputError(f"bounds[{b.name!r}] upper = {hi!r} is out of range; allowed range [lower, inf) {unit}")
         if lo > hi:
-            raise ValueError(f"bounds[{b.name!r}] = ({lo!r}, {hi!r}): the lower bound is above the upper bound")
+            raise InputError(f"bounds[{b.name!r}] = ({lo!r}, {hi!r}): the lower bound is above the upper bound")
         resolved[b.name] = (lo, float(hi))
     if budget is not None:
         least = sum(float(b.weight.sum()) * resolved[b.name][0] if b.layout == "individual"
                     else float(b.weight[0]) * resolved[b.name][0] for b in blocks)
         if least > budget * (1 + 1e-12):
-            raise ValueError(f"budget = {budget!r} N s/m is infeasible: the lower bounds alone use "
+            raise InputError(f"budget = {budget!r} N s/m is infeasible: the lower bounds alone use "
                              f"{least!r} N s/m; allowed range [{least!r}, inf)")
 
     problem = DamperProblem(params=params, variables=variables, layouts=tuple(b.layout for b in blocks),
@@ -1057,10 +1065,13 @@ def design_dampers(params: TrainParameters, force: TravellingForce | None = None
     >>> d.reduction_ratio < 1
     True
     """
+    check_params(params)
+    if force is not None:
+        check_instance("force", force, TravellingForce, "give a trainss.TravellingForce(wavelength=...)")
     starts = _check_count("starts", starts, 1)
     max_iter = _check_count("max_iter", max_iter, 1)
     if formulation not in FORMULATIONS or (formulation == "simultaneous" and objective != "peak"):
-        raise ValueError(f"formulation = {formulation!r} is not valid for objective = {objective!r}; "
+        raise InputError(f"formulation = {formulation!r} is not valid for objective = {objective!r}; "
                          f"choose from {FORMULATIONS} ('simultaneous' is for the peak objective)")
     clock = time.perf_counter()
     problem = damper_problem(params, force, variables, layout=layout, bounds=bounds, budget=budget,
@@ -1124,6 +1135,14 @@ def _simulated_amplitude(params: TrainParameters, force: TravellingForce, car: i
     return float(math.sqrt(cy @ cy + yaw_weight**2 * (ca_ @ ca_))), float(timepts[-1])
 
 
+def _relative(difference: float, reference: float) -> float:
+    """difference / reference, with 0 / 0 = 0 (a zero response reproduced exactly)."""
+    difference, reference = float(difference), float(reference)
+    if reference == 0:
+        return 0.0 if difference == 0 else math.inf
+    return difference / reference
+
+
 def verify_design(design: DamperDesign, problem: DamperProblem) -> Verification:
     """Check a design: numpy solves, simulation, eigenvalues.
 
@@ -1139,9 +1158,9 @@ def verify_design(design: DamperDesign, problem: DamperProblem) -> Verification:
     optimum = design.optimum
     grid = problem.amplitudes_numpy(optimum)
     casadi = problem.amplitudes(optimum)
-    casadi_vs_numpy = float(np.max(np.abs(casadi - grid)) / np.max(np.abs(grid)))
+    casadi_vs_numpy = _relative(np.max(np.abs(casadi - grid)), np.max(np.abs(grid)))
     fine_curve = problem.amplitudes_numpy(optimum, design.curve_speeds_mps)
-    fine_grid_excess = float(fine_curve.max() / grid.max() - 1)
+    fine_grid_excess = _relative(fine_curve.max() - grid.max(), grid.max())
     worst_speed, worst_car = np.unravel_index(np.argmax(fine_curve), fine_curve.shape)
     speed = float(design.curve_speeds_mps[worst_speed])
     force = dataclasses.replace(problem.force, speed=speed, frequency=None)
@@ -1150,7 +1169,7 @@ def verify_design(design: DamperDesign, problem: DamperProblem) -> Verification:
                                                -abscissa)
     steady = float(fine_curve[worst_speed, worst_car])
     return Verification(casadi_vs_numpy=casadi_vs_numpy, fine_grid_excess=fine_grid_excess,
-                        simulation_vs_steady_state=abs(simulated - steady) / steady,
+                        simulation_vs_steady_state=_relative(abs(simulated - steady), steady),
                         simulated_duration_s=duration, spectral_abscissa=abscissa, sigma=problem.sigma)
 
 
@@ -1226,9 +1245,12 @@ def pareto_front(params: TrainParameters, budgets: Any, force: TravellingForce |
     >>> bool(front.peak_response_m[1] < front.peak_response_m[0])
     True
     """
+    check_params(params)
+    if force is not None:
+        check_instance("force", force, TravellingForce, "give a trainss.TravellingForce(wavelength=...)")
     budgets = np.atleast_1d(np.asarray(budgets, dtype=float))
     if budgets.ndim != 1 or budgets.size == 0 or np.any(~np.isfinite(budgets) | (budgets <= 0)):
-        raise ValueError(f"budgets = {budgets!r} is out of range; allowed: positive finite N s/m values")
+        raise InputError(f"budgets = {budgets!r} is out of range; allowed: positive finite N s/m values")
     options.setdefault("verify", False)
     options.pop("budget", None)
     budgets = np.sort(budgets)
@@ -1273,13 +1295,14 @@ def damper_locus(params: TrainParameters, name: str, values: Any):
     >>> data.loci.shape
     (3, 8)
     """
+    check_params(params)
     if name not in DAMPERS:
-        raise ValueError(f"name = {name!r} is not a damper; choose from {DAMPERS}")
+        raise InputError(f"name = {name!r} is not a damper; choose from {DAMPERS}")
     if name in ("c_eta", "c_theta") and params.n_cars < 2:
-        raise ValueError(f"name = {name!r} is a coupler damper, but n_cars = 1 has no joint")
+        raise InputError(f"name = {name!r} is a coupler damper, but n_cars = 1 has no joint")
     values = np.atleast_1d(np.asarray(values, dtype=float))
     if values.ndim != 1 or values.size == 0 or np.any(~np.isfinite(values) | (values < 0)):
-        raise ValueError(f"values = {values!r} is out of range; allowed: damper values in [0, inf)")
+        raise InputError(f"values = {values!r} is out of range; allowed: damper values in [0, inf)")
     import control
 
     loci, previous = [], None

@@ -25,6 +25,8 @@ from typing import Any
 import numpy as np
 import scipy.optimize
 
+from ._arguments import check_instance, check_params
+from .errors import InputError
 from .parameters import TrainParameters
 
 __all__ = ["TravellingForce", "ForceAmplitudes", "generalized_forces", "force_amplitudes",
@@ -46,10 +48,10 @@ def _check_positive(name: str, value: Any, unit: str) -> float | None:
     if value is None:
         return None
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ValueError(f"{name} = {value!r} is not a number; allowed range (0, inf) {unit}")
+        raise InputError(f"{name} = {value!r} is not a number; allowed range (0, inf) {unit}")
     value = float(value)
     if not (math.isfinite(value) and value > 0):
-        raise ValueError(f"{name} = {value!r} is out of range; allowed range (0, inf) {unit}")
+        raise InputError(f"{name} = {value!r} is out of range; allowed range (0, inf) {unit}")
     return value
 
 
@@ -103,7 +105,7 @@ class TravellingForce:
         c_e = self.C_E
         if isinstance(c_e, bool) or not isinstance(c_e, (int, float, np.integer, np.floating)) \
                 or not math.isfinite(float(c_e)) or float(c_e) < 0:
-            raise ValueError(f"C_E = {c_e!r} is out of range; allowed range [0, inf)")
+            raise InputError(f"C_E = {c_e!r} is out of range; allowed range [0, inf)")
         object.__setattr__(self, "C_E", float(c_e))
 
     @property
@@ -128,7 +130,7 @@ class TravellingForce:
 
         def needs_speed(name: str) -> None:
             if U <= 0:
-                raise ValueError(f"{name} = {getattr(self, name)!r} needs a moving train; "
+                raise InputError(f"{name} = {getattr(self, name)!r} needs a moving train; "
                                  f"U = {U!r} m/s, allowed range (0, inf)")
 
         speed, frequency = self.speed, self.frequency
@@ -142,13 +144,13 @@ class TravellingForce:
         given = sum(v is not None for v in (wavelength, speed, frequency))
         if given < 2 and frequency is None:
             if U <= 0:
-                raise ValueError("the default St = 0.1 needs a moving train (U = 0): give two of "
+                raise InputError("the default St = 0.1 needs a moving train (U = 0): give two of "
                                  "wavelength, speed and frequency")
             frequency = DEFAULT_STROUHAL * U / (2 * a)
             given += 1
         if given < 2:
             if U <= 0:
-                raise ValueError("the default V_E = 0.8 U needs a moving train (U = 0): give two of "
+                raise InputError("the default V_E = 0.8 U needs a moving train (U = 0): give two of "
                                  "wavelength, speed and frequency")
             speed = DEFAULT_SPEED_RATIO * U
         if wavelength is None:
@@ -163,7 +165,7 @@ class TravellingForce:
 
     def _require_resolved(self) -> None:
         if not self.is_resolved:
-            raise ValueError("this force is not fully specified; call force.resolve(params) first")
+            raise InputError("this force is not fully specified; call force.resolve(params) first")
 
     @property
     def omega(self) -> float:
@@ -175,7 +177,7 @@ class TravellingForce:
     def wavenumber(self) -> float:
         """k* = 2 pi / lambda_E, rad/m."""
         if self.wavelength is None:
-            raise ValueError("wavelength is not set")
+            raise InputError("wavelength is not set")
         return 2 * math.pi / self.wavelength
 
     @property
@@ -205,7 +207,7 @@ class TravellingForce:
         0.8333
         """
         if self.wavelength is None:
-            raise ValueError("wavelength is not set")
+            raise InputError("wavelength is not set")
         return float(np.mod(car_length / self.wavelength, 1.0))
 
     def to_dict(self) -> dict:
@@ -224,7 +226,7 @@ def _merge(name: str, value: float | None, source: str, derived: float) -> float
     if value is None:
         return derived
     if not math.isclose(value, derived, rel_tol=_CONSISTENCY_RTOL):
-        raise ValueError(f"{name} = {value!r} is inconsistent with {source} (which gives {derived!r})")
+        raise InputError(f"{name} = {value!r} is inconsistent with {source} (which gives {derived!r})")
     return value
 
 
@@ -271,6 +273,8 @@ def generalized_forces(params: TrainParameters, force: TravellingForce,
     >>> round(float(abs(f[1])))  # yaw moment amplitude, N m
     67991
     """
+    check_params(params)
+    check_instance("force", force, TravellingForce, "give a trainss.TravellingForce(wavelength=...)")
     force = force.resolve(params)
     if speeds is not None:
         speeds = _check_speeds(speeds)
@@ -289,10 +293,10 @@ def generalized_forces(params: TrainParameters, force: TravellingForce,
 def _check_speeds(speeds: Any) -> np.ndarray:
     speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
     if speeds.ndim != 1 or speeds.size == 0:
-        raise ValueError(f"speeds must be a non-empty 1-D array of m/s values; got shape {speeds.shape}")
+        raise InputError(f"speeds must be a non-empty 1-D array of m/s values; got shape {speeds.shape}")
     bad = ~(np.isfinite(speeds) & (speeds > 0))
     if np.any(bad):
-        raise ValueError(f"speeds = {speeds[bad][0]!r} is out of range; allowed range (0, inf) m/s")
+        raise InputError(f"speeds = {speeds[bad][0]!r} is out of range; allowed range (0, inf) m/s")
     return speeds
 
 
@@ -369,9 +373,10 @@ def force_amplitudes(params: TrainParameters, wavelengths: Any, *, C_E: float = 
     >>> [round(abs(float(v))) for v in amp.lateral]
     [0, 3264]
     """
+    check_params(params)
     wavelengths = np.atleast_1d(np.asarray(wavelengths, dtype=float))
     if wavelengths.ndim != 1 or np.any(~np.isfinite(wavelengths) | (wavelengths <= 0)):
-        raise ValueError(f"wavelengths = {wavelengths!r} out of range; allowed range (0, inf) m")
+        raise InputError(f"wavelengths = {wavelengths!r} out of range; allowed range (0, inf) m")
     _check_car(params, car)
     length = float(params.per_car("car_length")[car - 1])
     f_e = TravellingForce(wavelength=1.0, speed=1.0, C_E=C_E).amplitude(params)
@@ -382,7 +387,7 @@ def force_amplitudes(params: TrainParameters, wavelengths: Any, *, C_E: float = 
 
 def _check_car(params: TrainParameters, car: Any) -> int:
     if isinstance(car, bool) or not isinstance(car, (int, np.integer)) or not 1 <= car <= params.n_cars:
-        raise ValueError(f"car = {car!r} is out of range; allowed range 1..{params.n_cars} (integers)")
+        raise InputError(f"car = {car!r} is out of range; allowed range 1..{params.n_cars} (integers)")
     return int(car)
 
 
@@ -402,11 +407,11 @@ def force_zero_wavelengths(car_length: float, component: str = "lateral", count:
     """
     if not (isinstance(car_length, (int, float, np.floating)) and math.isfinite(car_length)
             and car_length > 0):
-        raise ValueError(f"car_length = {car_length!r} is out of range; allowed range (0, inf) m")
+        raise InputError(f"car_length = {car_length!r} is out of range; allowed range (0, inf) m")
     if component not in ("lateral", "yaw"):
-        raise ValueError(f"component = {component!r} is not valid; choose 'lateral' or 'yaw'")
+        raise InputError(f"component = {component!r} is not valid; choose 'lateral' or 'yaw'")
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
-        raise ValueError(f"count = {count!r} is out of range; allowed range: integers >= 1")
+        raise InputError(f"count = {count!r} is out of range; allowed range: integers >= 1")
     if component == "lateral":
         shape, brackets = np.sin, [(n * np.pi - 1.0, n * np.pi + 1.0) for n in range(1, count + 1)]
     else:
@@ -429,12 +434,13 @@ def entry_times(params: TrainParameters, entry: str = "all") -> np.ndarray:
     >>> [round(float(t), 4) for t in entry_times(preset("sakuma2008-table2", n_cars=2), "tunnel")]
     [0.1222, 0.3666]
     """
+    check_params(params)
     if entry not in ENTRY_MODES:
-        raise ValueError(f"entry = {entry!r} is not valid; choose from {ENTRY_MODES}")
+        raise InputError(f"entry = {entry!r} is not valid; choose from {ENTRY_MODES}")
     if entry == "all":
         return np.zeros(params.n_cars)
     if params.U <= 0:
-        raise ValueError(f"entry = 'tunnel' needs a moving train; U = {params.U!r} m/s, "
+        raise InputError(f"entry = 'tunnel' needs a moving train; U = {params.U!r} m/s, "
                          "allowed range (0, inf)")
     return params.car_centres() / params.U
 
@@ -452,6 +458,8 @@ def force_signals(params: TrainParameters, force: TravellingForce, timepts: Any,
     >>> bool(np.allclose(u[:, 0], generalized_forces(p, force).real))
     True
     """
+    check_params(params)
+    check_instance("force", force, TravellingForce, "give a trainss.TravellingForce(wavelength=...)")
     timepts = np.atleast_1d(np.asarray(timepts, dtype=float))
     force = force.resolve(params)
     phasors = generalized_forces(params, force)

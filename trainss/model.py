@@ -42,6 +42,9 @@ import scipy.linalg
 import scipy.sparse as sp
 from numpy.typing import ArrayLike
 
+from ._arguments import check_params
+from ._limits import banded_bytes, dense_dof_bytes, dense_state_bytes, require_memory
+from .errors import InputError, InputTypeError
 from .parameters import PER_CAR_FIELDS, PER_JOINT_FIELDS, DimensionlessGroups, TrainParameters
 
 __all__ = ["TERM_GROUPS", "TERM_ALIASES", "TrainMatrices", "BlochBlocks", "SpeedModel", "assemble",
@@ -66,8 +69,13 @@ def resolve_terms(without: Iterable[str] | str = ()) -> frozenset[str]:
     >>> sorted(resolve_terms(["fluid_damping"]))
     ['coriolis', 'friction_damping']
     """
+    valid = ", ".join(TERM_GROUPS + tuple(TERM_ALIASES))
     if isinstance(without, str):
         without = (without,)
+    if isinstance(without, Iterable) and not isinstance(without, Mapping):
+        without = tuple(without)
+    if not isinstance(without, tuple) or not all(isinstance(name, str) for name in without):
+        raise InputTypeError(f"without = {without!r} is not a term group or a list of them; valid groups: {valid}")
     dropped: set[str] = set()
     for name in without:
         if name in TERM_ALIASES:
@@ -75,8 +83,7 @@ def resolve_terms(without: Iterable[str] | str = ()) -> frozenset[str]:
         elif name in TERM_GROUPS:
             dropped.add(name)
         else:
-            valid = ", ".join(TERM_GROUPS + tuple(TERM_ALIASES))
-            raise ValueError(f"unknown term group {name!r}; valid groups: {valid}")
+            raise InputError(f"unknown term group {name!r}; valid groups: {valid}")
     return frozenset(dropped)
 
 
@@ -268,7 +275,7 @@ class _CasadiBackend:
             if x.numel() == 1:
                 return casadi.repmat(x, n, 1)
             if x.numel() != n:
-                raise ValueError(f"symbolic value has {x.numel()} entries; expected 1 or {n}")
+                raise InputError(f"symbolic value has {x.numel()} entries; expected 1 or {n}")
             return casadi.reshape(x, n, 1)
         return casadi.DM(_NumpyBackend.vec(x, n))
 
@@ -293,7 +300,7 @@ def _backend_for(values: Iterable[Any]):
     if not kinds:
         return _NumpyBackend()
     if len(kinds) > 1:
-        raise TypeError("do not mix casadi.SX and casadi.MX values")
+        raise InputTypeError("do not mix casadi.SX and casadi.MX values")
     return _CasadiBackend(kinds.pop())
 
 
@@ -334,7 +341,7 @@ def _values(params: TrainParameters, overrides: Mapping[str, Any] | None) -> dic
     allowed = set(PER_CAR_FIELDS + PER_JOINT_FIELDS) - {"car_length"}
     unknown = set(overrides) - allowed
     if unknown:
-        raise ValueError(f"overrides take per-car/per-joint springs and dampers {sorted(allowed)}, "
+        raise InputError(f"overrides take per-car/per-joint springs and dampers {sorted(allowed)}, "
                          f"not {sorted(unknown)}")
     values = {name: overrides.get(name, params.per_car(name)) for name in PER_CAR_FIELDS if name in allowed}
     values.update({name: overrides.get(name, params.per_joint(name)) for name in PER_JOINT_FIELDS})
@@ -423,8 +430,19 @@ def _pieces_for(params: TrainParameters, without: Iterable[str] | str, sparse: b
     values = _values(params, overrides)
     backend = _backend_for(values.values())
     if sparse and backend.symbolic:
-        raise ValueError("sparse=True needs numeric values, not CasADi symbols")
+        raise InputError("sparse=True needs numeric values, not CasADi symbols")
     return _train_pieces(params, dropped, values, backend)
+
+
+def _require_assembly_memory(params: TrainParameters, sparse: bool, states: bool = False) -> None:
+    check_params(params)
+    n = params.n_cars
+    if sparse:
+        require_memory(f"the sparse matrices of a {n}-car train", banded_bytes(n))
+    elif states:
+        require_memory(f"the dense {4 * n}-state model of a {n}-car train", dense_state_bytes(4 * n))
+    else:
+        require_memory(f"the dense {2 * n} x {2 * n} matrices of a {n}-car train", dense_dof_bytes(2 * n))
 
 
 def assemble(params: TrainParameters, *, without: Iterable[str] | str = (),
@@ -466,6 +484,7 @@ def assemble(params: TrainParameters, *, without: Iterable[str] | str = (),
         dimensionless = params.dimensionless()
     elif dimensionless is False:
         dimensionless = None
+    _require_assembly_memory(params, sparse)
     pieces = _pieces_for(params, without, sparse, overrides)
 
     # scaling to Part 2's dimensionless form: q = S_q qbar, t = tau/Omega0, forces / S_f
@@ -731,7 +750,7 @@ def _dense_float(m: Any, what: str) -> np.ndarray:
     try:
         return np.asarray(m, dtype=float)
     except (TypeError, ValueError):
-        raise TypeError(f"{what} needs numeric matrices; this speed model holds symbols "
+        raise InputTypeError(f"{what} needs numeric matrices; this speed model holds symbols "
                         "(built with CasADi overrides)") from None
 
 
@@ -739,9 +758,9 @@ def _check_speed(name: str, value: Any) -> float:
     try:
         U = float(value)
     except (TypeError, ValueError):
-        raise TypeError(f"{name} = {value!r} is not a number; allowed range [0, inf) m/s") from None
+        raise InputTypeError(f"{name} = {value!r} is not a number; allowed range [0, inf) m/s") from None
     if not math.isfinite(U) or U < 0:
-        raise ValueError(f"{name} = {value!r} is out of range; allowed range [0, inf) m/s")
+        raise InputError(f"{name} = {value!r} is out of range; allowed range [0, inf) m/s")
     return U
 
 
@@ -749,11 +768,11 @@ def _check_speeds(name: str, values: Any) -> np.ndarray:
     try:
         grid = np.atleast_1d(np.asarray(values, dtype=float))
     except (TypeError, ValueError):
-        raise TypeError(f"{name} = {values!r} is not a sequence of numbers; allowed: speeds in m/s") from None
+        raise InputTypeError(f"{name} = {values!r} is not a sequence of numbers; allowed: speeds in m/s") from None
     if grid.ndim != 1 or grid.size == 0:
-        raise ValueError(f"{name} = {values!r} must be a non-empty 1-D sequence of speeds (m/s)")
+        raise InputError(f"{name} = {values!r} must be a non-empty 1-D sequence of speeds (m/s)")
     if not np.all(np.isfinite(grid)) or np.any(grid < 0):
-        raise ValueError(f"{name} = {values!r} is out of range; allowed: finite speeds in [0, inf) m/s")
+        raise InputError(f"{name} = {values!r} is out of range; allowed: finite speeds in [0, inf) m/s")
     return grid
 
 
@@ -785,8 +804,7 @@ def speed_model(params: TrainParameters, *, without: Iterable[str] | str = (), s
     >>> float(abs(family.K1).max())  # no stiffness term is linear in U in this model
     0.0
     """
-    if not isinstance(params, TrainParameters):
-        raise TypeError(f"params = {params!r} is not a TrainParameters")
+    _require_assembly_memory(params, sparse, states=not sparse)
     pieces = _pieces_for(params, without, sparse, overrides)
     ndof = 2 * params.n_cars
     ones = np.ones(ndof)
@@ -814,8 +832,9 @@ def bloch_blocks(params: TrainParameters, *, without: Iterable[str] | str = (),
     >>> float(blocks.K_plus[0, 0]) == -9.8e3
     True
     """
+    check_params(params)
     if not params.is_uniform:
-        raise ValueError("the Bloch (infinite-train) blocks need identical cars and joints; "
+        raise InputError("the Bloch (infinite-train) blocks need identical cars and joints; "
                          "per-car or per-joint tuples were given")
     three = params.replace(n_cars=3)
     mats = assemble(three, without=tuple(resolve_terms(without) | set(TERM_ALIASES["end_terms"])),

@@ -18,6 +18,9 @@ from typing import Any
 
 import numpy as np
 
+from ._limits import MAX_CARS
+from .errors import InputError, InputTypeError, TooLargeError
+
 __all__ = ["TrainParameters", "DimensionlessGroups", "PER_CAR_FIELDS", "PER_JOINT_FIELDS"]
 
 PER_CAR_FIELDS = ("car_length", "k_f", "k_b", "c_f", "c_b")
@@ -74,16 +77,24 @@ def _range_text(name: str) -> str:
 def _check_number(name: str, value: float) -> None:
     lo, hi, lo_open, hi_open, inf_ok = _RANGES[name]
     if math.isnan(value) or (math.isinf(value) and not inf_ok):
-        raise ValueError(f"{name} = {value!r} is not finite; allowed range {_range_text(name)}")
+        raise InputError(f"{name} = {value!r} is not finite; allowed range {_range_text(name)}")
     below = value <= lo if lo_open else value < lo
     above = value >= hi if hi_open else value > hi
     if below or above:
-        raise ValueError(f"{name} = {value!r} is out of range; allowed range {_range_text(name)}")
+        raise InputError(f"{name} = {value!r} is out of range; allowed range {_range_text(name)}")
 
 
 def _as_float(name: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ValueError(f"{name} = {value!r} is not a number; allowed range {_range_text(name)}")
+        raise InputTypeError(f"{name} = {value!r} is not a number; allowed range {_range_text(name)}")
+    return float(value)
+
+
+def _reference_scale(name: str, value: Any, unit: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InputTypeError(f"{name} = {value!r} is not a number; allowed range (0, inf) {unit}")
+    if not (math.isfinite(value) and value > 0):
+        raise InputError(f"{name} = {value!r} is out of range; allowed range (0, inf) {unit}")
     return float(value)
 
 
@@ -230,10 +241,14 @@ class TrainParameters:
 
     def __post_init__(self) -> None:
         n = self.n_cars
+        allowed = f"allowed range: integers 1..{MAX_CARS}"
         if isinstance(n, bool) or not isinstance(n, (int, float, np.integer, np.floating)):
-            raise ValueError(f"n_cars = {n!r} is not an integer; allowed range: integers >= 1")
+            raise InputTypeError(f"n_cars = {n!r} is not an integer; {allowed}")
         if not math.isfinite(float(n)) or float(n) != int(n) or int(n) < 1:
-            raise ValueError(f"n_cars = {n!r} is not an integer >= 1; allowed range: integers >= 1")
+            raise InputError(f"n_cars = {n!r} is not an integer >= 1; {allowed}")
+        if int(n) > MAX_CARS:
+            raise TooLargeError(f"n_cars = {n!r} is out of range; {allowed} (a longer train does not fit "
+                             "any machine this code runs on)")
         object.__setattr__(self, "n_cars", int(n))
         for f in dataclasses.fields(self):
             name = f.name
@@ -246,7 +261,7 @@ class TrainParameters:
                 if isinstance(value, (list, tuple, np.ndarray)):
                     values = tuple(_as_float(name, v) for v in np.ravel(value))
                     if len(values) != count:
-                        raise ValueError(
+                        raise InputError(
                             f"{name} has {len(values)} values; expected one number or "
                             f"{count} values (one per {what})")
                     for v in values:
@@ -261,7 +276,7 @@ class TrainParameters:
             _check_number(name, number)
             object.__setattr__(self, name, number)
         if self.c_visc > 0 and self.k_b == 0:
-            raise ValueError(f"c_visc = {self.c_visc!r} needs k_b > 0: c is referred to k0 = k_b")
+            raise InputError(f"c_visc = {self.c_visc!r} needs k_b > 0: c is referred to k0 = k_b")
 
     # ---- construction and serialisation -------------------------------------------------
     def replace(self, **changes: Any) -> "TrainParameters":
@@ -275,7 +290,7 @@ class TrainParameters:
         """
         unknown = set(changes) - set(self.field_names())
         if unknown:
-            raise ValueError(f"unknown parameter(s) {sorted(unknown)}; valid fields: {', '.join(self.field_names())}")
+            raise InputError(f"unknown parameter(s) {sorted(unknown)}; valid fields: {', '.join(self.field_names())}")
         return dataclasses.replace(self, **changes)
 
     @staticmethod
@@ -325,7 +340,7 @@ class TrainParameters:
         """
         unknown = set(data) - set(cls.field_names())
         if unknown:
-            raise ValueError(f"unknown parameter(s) {sorted(unknown)}; valid fields: {', '.join(cls.field_names())}")
+            raise InputError(f"unknown parameter(s) {sorted(unknown)}; valid fields: {', '.join(cls.field_names())}")
         return cls(**data)
 
     def to_toml(self, path: str | Path | None = None) -> str:
@@ -354,8 +369,22 @@ class TrainParameters:
                   base: "TrainParameters | None" = None) -> "TrainParameters":
         """Read parameters from a TOML file or text.
 
-        Fields the file does not give keep the values of ``base`` (or the
-        defaults when ``base`` is None). A ``[train]`` table is also accepted.
+        The fields are top-level keys, or all in one ``[train]`` table; any
+        other key or table is an error (a misspelt table is never ignored).
+
+        Parameters
+        ----------
+        path : str or path, optional
+            The TOML file.
+        text : str, optional
+            TOML text instead of a file (give exactly one of the two).
+        base : TrainParameters, optional
+            Values of the fields the file does not give (default: the
+            `TrainParameters` defaults).
+
+        Returns
+        -------
+        TrainParameters
 
         Examples
         --------
@@ -363,14 +392,38 @@ class TrainParameters:
         >>> p = TrainParameters.from_toml(text="U = 80.0\\n", base=preset("sakuma2008-table2"))
         >>> p.U, p.n_cars
         (80.0, 5)
+        >>> TrainParameters.from_toml(text="[train]\\nU = 80.0\\n[trian]\\nn_cars = 3\\n")
+        Traceback (most recent call last):
+        ...
+        trainss.errors.InputError: TOML in text has keys beside its [train] table: ['trian']; put every field in [train], or give them all at the top level
         """
         if (path is None) == (text is None):
-            raise ValueError("give exactly one of path and text")
+            raise InputError("give exactly one of path and text")
+        if base is not None and not isinstance(base, TrainParameters):
+            raise InputTypeError(f"base = {base!r} is not a TrainParameters")
+        if path is not None:
+            if not isinstance(path, (str, Path)):
+                raise InputTypeError(f"path = {path!r} is not a file name (str or pathlib.Path)")
+            try:
+                text = Path(path).read_text()
+            except (OSError, UnicodeDecodeError) as exc:
+                raise InputError(f"cannot read the TOML file {str(path)!r}: "
+                                 f"{getattr(exc, 'strerror', None) or exc}") from None
+        elif not isinstance(text, str):
+            raise InputTypeError(f"text = {text!r} is not a str")
+        where = str(path) if path is not None else "text"
         try:
-            data = tomllib.loads(Path(path).read_text() if path is not None else text)
+            data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
-            raise ValueError(f"invalid TOML in {path or 'text'}: {exc}") from None
-        data = data.get("train", data)
+            raise InputError(f"invalid TOML in {where}: {exc}") from None
+        if "train" in data:
+            others = sorted(set(data) - {"train"})
+            if others:
+                raise InputError(f"TOML in {where} has keys beside its [train] table: {others}; put every "
+                                 "field in [train], or give them all at the top level")
+            data = data["train"]
+            if not isinstance(data, dict):
+                raise InputError(f"TOML in {where}: train = {data!r} is not a table of fields")
         if base is None:
             return cls.from_dict(data)
         return base.replace(**data)
@@ -386,7 +439,7 @@ class TrainParameters:
         [353000.0, 353000.0, 353000.0]
         """
         if name not in PER_CAR_FIELDS:
-            raise ValueError(f"{name!r} is not a per-car field; per-car fields: {PER_CAR_FIELDS}")
+            raise InputError(f"{name!r} is not a per-car field; per-car fields: {PER_CAR_FIELDS}")
         return np.broadcast_to(np.asarray(getattr(self, name), dtype=float), (self.n_cars,)).copy()
 
     def per_joint(self, name: str) -> np.ndarray:
@@ -399,7 +452,7 @@ class TrainParameters:
         [1000.0, 2000.0]
         """
         if name not in PER_JOINT_FIELDS:
-            raise ValueError(f"{name!r} is not a per-joint field; per-joint fields: {PER_JOINT_FIELDS}")
+            raise InputError(f"{name!r} is not a per-joint field; per-joint fields: {PER_JOINT_FIELDS}")
         return np.broadcast_to(np.asarray(getattr(self, name), dtype=float), (self.n_cars - 1,)).copy()
 
     @property
@@ -470,14 +523,11 @@ class TrainParameters:
         if k0 is None:
             k_b = self.per_car("k_b")
             if not np.all(k_b == k_b[0]) or k_b[0] <= 0:
-                raise ValueError(f"k0 must be given: the default k0 = k_b needs one positive k_b (k_b = {self.k_b!r})")
+                raise InputError(f"k0 must be given: the default k0 = k_b needs one positive k_b (k_b = {self.k_b!r})")
             k0 = float(k_b[0])
         if m0 is None:
             m0 = self.mass_per_length
-        if not (math.isfinite(k0) and k0 > 0):
-            raise ValueError(f"k0 = {k0!r} is out of range; allowed range (0, inf)")
-        if not (math.isfinite(m0) and m0 > 0):
-            raise ValueError(f"m0 = {m0!r} is out of range; allowed range (0, inf)")
+        k0, m0 = _reference_scale("k0", k0, "N/m"), _reference_scale("m0", m0, "kg/m")
         a = self.radius
         omega0 = math.sqrt(k0 / (m0 * a))
         v0 = a * omega0

@@ -8,6 +8,9 @@ import control
 import numpy as np
 import scipy.linalg
 
+from ._arguments import check_params
+from .errors import InputError
+from ._limits import dense_state_bytes, require_memory
 from .model import TrainMatrices, assemble
 from .parameters import TrainParameters
 
@@ -65,7 +68,7 @@ def _output_groups(outputs: Iterable[str] | str) -> list[str]:
     groups = [outputs] if isinstance(outputs, str) else list(outputs)
     bad = [g for g in groups if g not in OUTPUT_GROUPS]
     if bad or not groups:
-        raise ValueError(f"outputs = {bad or groups!r} is not valid; choose from {OUTPUT_GROUPS}")
+        raise InputError(f"outputs = {bad or groups!r} is not valid; choose from {OUTPUT_GROUPS}")
     return groups
 
 
@@ -81,9 +84,10 @@ def first_order(mats: TrainMatrices) -> tuple[np.ndarray, np.ndarray]:
     >>> A.shape, B.shape
     ((8, 8), (8, 4))
     """
+    n = mats.M.shape[0]
+    require_memory(f"the dense {2 * n}-state model of a {n // 2}-car train", dense_state_bytes(2 * n))
     M, C, K, Bq = (np.asarray(m.toarray() if hasattr(m, "toarray") else m, dtype=float)
                    for m in (mats.M, mats.C, mats.K, mats.B))
-    n = M.shape[0]
     lu = scipy.linalg.lu_factor(M)
     A = np.block([[np.zeros((n, n)), np.eye(n)],
                   [-scipy.linalg.lu_solve(lu, K), -scipy.linalg.lu_solve(lu, C)]])
@@ -126,6 +130,7 @@ def plant(params: TrainParameters, outputs: Iterable[str] | str = ("centre",), *
     >>> bool(abs(control.dcgain(siso)) > 0)
     True
     """
+    check_params(params)
     groups = _output_groups(outputs)
     mats = assemble(params, without=without)
     A, B = first_order(mats)

@@ -1,5 +1,7 @@
 """plots (being written)."""
 
+from .errors import InputError
+
 __all__: list[str] = []
 
 
@@ -41,7 +43,7 @@ def plot_dispersion(disp, *, abscissa: str = "k", fig=None):
     import numpy as np
 
     if abscissa not in ("k", "wavelength"):
-        raise ValueError(f"abscissa = {abscissa!r} is not valid; choose 'k' or 'wavelength'")
+        raise InputError(f"abscissa = {abscissa!r} is not valid; choose 'k' or 'wavelength'")
     fig = _new_figure(3, fig)
     ax_f, ax_ph, ax_gp = fig.axes[:3]
     order = np.argsort(disp.k)
@@ -303,7 +305,7 @@ def plot_damper_bode(before, after, car: int = 1, omega=None):
     from .plant import plant
 
     if isinstance(car, bool) or not isinstance(car, (int, np.integer)) or not 1 <= car <= before.n_cars:
-        raise ValueError(f"car = {car!r} is out of range; allowed range 1..{before.n_cars} (integers)")
+        raise InputError(f"car = {car!r} is out of range; allowed range 1..{before.n_cars} (integers)")
     omega = np.logspace(np.log10(0.5), np.log10(30.0), 400) if omega is None else np.asarray(omega, float)
     channel = (f"y[{car}]", f"Fy[{car}]")
     responses = [control.frequency_response(plant(p, name=name)[channel], omega)
@@ -440,7 +442,7 @@ def plot_stability_map(ds, *, variable: str = "max_real_part", ax=None):
 
     if variable not in ds.data_vars or "mode" in ds[variable].dims:
         names = [n for n in ds.data_vars if "mode" not in ds[n].dims]
-        raise ValueError(f"variable = {variable!r} is not a map variable; choose from {names}")
+        raise InputError(f"variable = {variable!r} is not a map variable; choose from {names}")
     data = ds[variable]
     data = data.isel({d: 0 for d in data.dims[2:]})
     if ax is None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from .errors import InputError
 from .parameters import TrainParameters
 
 __all__ = ["preset", "presets", "paper_k0"]
@@ -63,7 +64,7 @@ def _lookup(name: str) -> _Preset:
     try:
         return _PRESETS[name]
     except KeyError:
-        raise ValueError(f"unknown preset {name!r}; valid presets: {', '.join(_PRESETS)}") from None
+        raise InputError(f"unknown preset {name!r}; valid presets: {', '.join(_PRESETS)}") from None
 
 
 def preset(name: str, **overrides: Any) -> TrainParameters:

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Sequence
 
+from .errors import InputError
 from .report import Check
 
 __all__ = ["Analysis", "AnalysisRun", "Reproduction", "find_analyses", "reproduce", "KNOWN_LIMITS"]
@@ -316,13 +317,13 @@ def _select(available: list[Analysis], only: Iterable[str] | str | None) -> list
     wanted = [item.strip() for item in (only.split(",") if isinstance(only, str) else only)]
     wanted = [item for item in wanted if item]
     if not wanted:
-        raise ValueError("only = [] selects nothing; allowed: a comma-separated list of "
+        raise InputError("only = [] selects nothing; allowed: a comma-separated list of "
                          + ", ".join(sorted({a.figure for a in available})))
     known = {a.figure for a in available} | {a.module.rsplit(".", 1)[-1] for a in available}
     unknown = [item for item in wanted if item not in known]
     if unknown:
         valid = ", ".join(sorted({a.figure for a in available})) or "(none found)"
-        raise ValueError(f"only = {','.join(unknown)!r} names no analysis; valid ids: {valid}")
+        raise InputError(f"only = {','.join(unknown)!r} names no analysis; valid ids: {valid}")
     return [a for a in available if a.figure in wanted or a.module.rsplit(".", 1)[-1] in wanted]
 
 
@@ -570,16 +571,16 @@ def reproduce(out_dir: str | Path, only: Iterable[str] | str | None = None, prog
     >>> reproduce(tempfile.mkdtemp(), only="no-such-figure")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: only = 'no-such-figure' names no analysis; valid ids: ...
+    trainss.errors.InputError: only = 'no-such-figure' names no analysis; valid ids: ...
     """
     out_dir = Path(out_dir)
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
-        raise ValueError(f"jobs = {jobs!r} is out of range; allowed range: integers >= 1")
+        raise InputError(f"jobs = {jobs!r} is out of range; allowed range: integers >= 1")
     if out_dir.exists() and not out_dir.is_dir():
-        raise ValueError(f"out_dir = {str(out_dir)!r} is a file; allowed: a directory (existing or new)")
+        raise InputError(f"out_dir = {str(out_dir)!r} is a file; allowed: a directory (existing or new)")
     available = find_analyses(package)
     if not available:
-        raise ValueError(f"package = {package!r} holds no analysis modules; allowed: a package of "
+        raise InputError(f"package = {package!r} holds no analysis modules; allowed: a package of "
                          "modules defining FIGURE, TITLE and run(out_dir)")
     selected = _select(available, only)
     start = time.perf_counter()

@@ -26,6 +26,8 @@ import control
 import numpy as np
 import scipy.optimize
 
+from ._arguments import check_instance, check_params
+from .errors import InputError
 from .forcing import (TravellingForce, _check_car, _check_speeds, entry_times, force_signals,
                       generalized_forces)
 from .model import assemble
@@ -206,9 +208,9 @@ class SteadyState:
         """
         fractions = np.atleast_1d(np.asarray(fractions, dtype=float))
         if not np.all(np.isfinite(fractions)):
-            raise ValueError(f"fractions = {fractions!r} must be finite")
+            raise InputError(f"fractions = {fractions!r} must be finite")
         if not -len(self.speeds) <= index < len(self.speeds):
-            raise ValueError(f"index = {index!r} is out of range; allowed range 0..{len(self.speeds) - 1}")
+            raise InputError(f"index = {index!r} is out of range; allowed range 0..{len(self.speeds) - 1}")
         rotation = np.exp(2j * np.pi * fractions)[:, None]
         return ModeShapes(fractions=fractions, y=(self.y_hat[index] * rotation).real,
                           alpha=(self.alpha_hat[index] * rotation).real,
@@ -308,6 +310,8 @@ def steady_state(params: TrainParameters, force: TravellingForce, speeds: Any = 
     >>> bool(ss.alpha_amplitude.max() * 12.5 < 0.01 * ss.y_amplitude.max())
     True
     """
+    check_params(params)
+    check_instance("force", force, TravellingForce, "give a trainss.TravellingForce(wavelength=...)")
     force = force.resolve(params)
     speeds = np.array([force.speed]) if speeds is None else _check_speeds(speeds)
     omega = 2 * np.pi * speeds / force.wavelength
@@ -328,21 +332,22 @@ def paper_time_step(params: TrainParameters, k0: float | None = None) -> float:
     >>> round(paper_time_step(preset("sakuma2008-table2")) * 1e3, 4)  # ms
     0.865
     """
+    check_params(params)
     return PAPER_DIMENSIONLESS_STEP / params.dimensionless(k0=k0).time_scale
 
 
 def _check_timepts(timepts: Any, uniform: bool) -> np.ndarray:
     timepts = np.atleast_1d(np.asarray(timepts, dtype=float))
     if timepts.ndim != 1 or timepts.size < 2:
-        raise ValueError(f"timepts must be a 1-D array of at least 2 times in s; got shape {timepts.shape}")
+        raise InputError(f"timepts must be a 1-D array of at least 2 times in s; got shape {timepts.shape}")
     if not np.all(np.isfinite(timepts)) or timepts[0] < 0:
-        raise ValueError(f"timepts must be finite and >= 0 s (the force starts at t = 0); "
+        raise InputError(f"timepts must be finite and >= 0 s (the force starts at t = 0); "
                          f"got timepts[0] = {timepts[0]!r}")
     steps = np.diff(timepts)
     if np.any(steps <= 0):
-        raise ValueError("timepts must be strictly increasing")
+        raise InputError("timepts must be strictly increasing")
     if uniform and not np.allclose(steps, steps[0], rtol=1e-9, atol=0):
-        raise ValueError("timepts must be equally spaced for method='exact' (control.forced_response)")
+        raise InputError("timepts must be equally spaced for method='exact' (control.forced_response)")
     return timepts
 
 
@@ -495,13 +500,15 @@ def simulate(params: TrainParameters, force: TravellingForce, timepts: Any, meth
     >>> bool(np.allclose(exact.outputs, rk4.outputs, rtol=0, atol=1e-9 * abs(exact.outputs).max()))
     True
     """
+    check_params(params)
+    check_instance("force", force, TravellingForce, "give a trainss.TravellingForce(wavelength=...)")
     if method not in SIMULATION_METHODS:
-        raise ValueError(f"method = {method!r} is not valid; choose from {SIMULATION_METHODS}")
+        raise InputError(f"method = {method!r} is not valid; choose from {SIMULATION_METHODS}")
     timepts = _check_timepts(timepts, uniform=method == "exact")
     if dt is not None:
         if isinstance(dt, bool) or not isinstance(dt, (int, float, np.floating)) \
                 or not (math.isfinite(dt) and dt > 0):
-            raise ValueError(f"dt = {dt!r} is out of range; allowed range (0, inf) s")
+            raise InputError(f"dt = {dt!r} is out of range; allowed range (0, inf) s")
         dt = float(dt)
     elif method == "rk4":
         dt = paper_time_step(params, k0)
@@ -588,14 +595,15 @@ def critical_speeds(params: TrainParameters, wavelengths: Any, *,
     >>> [round(float(v), 2) for v in cs.speeds[0]]  # 2 l_car f at k = pi
     [35.57, 75.43]
     """
+    check_params(params)
     from .waves import dispersion
 
     if not params.is_uniform:
-        raise ValueError("critical_speeds needs identical cars and joints (a periodic train); "
+        raise InputError("critical_speeds needs identical cars and joints (a periodic train); "
                          "per-car or per-joint tuples were given")
     wavelengths = np.atleast_1d(np.asarray(wavelengths, dtype=float))
     if wavelengths.ndim != 1 or np.any(~np.isfinite(wavelengths) | (wavelengths <= 0)):
-        raise ValueError(f"wavelengths = {wavelengths!r} out of range; allowed range (0, inf) m")
+        raise InputError(f"wavelengths = {wavelengths!r} out of range; allowed range (0, inf) m")
     car_length = float(params.per_car("car_length")[0])
     k = np.angle(np.exp(2j * np.pi * car_length / wavelengths))
     kwargs = {"without": without} if without else {}
@@ -754,10 +762,12 @@ def resonance_sweep(params: TrainParameters, force: TravellingForce, speeds: Any
     >>> 34 < sweep.peak_speed < 36
     True
     """
+    check_params(params)
+    check_instance("force", force, TravellingForce, "give a trainss.TravellingForce(wavelength=...)")
     speeds = _check_speeds(speeds)
     _check_car(params, car)
     if method not in SIMULATION_METHODS:
-        raise ValueError(f"method = {method!r} is not valid; choose from {SIMULATION_METHODS}")
+        raise InputError(f"method = {method!r} is not valid; choose from {SIMULATION_METHODS}")
     force = force.resolve(params)
     lo, hi = float(speeds.min()), float(speeds.max())
     # the free-wave prediction exists for a periodic train only

@@ -35,6 +35,8 @@ import scipy.sparse.linalg as spla
 from numpy.typing import ArrayLike
 from scipy.linalg import lapack
 
+from .errors import InputError
+from ._limits import banded_bytes, require_memory
 from .model import TrainMatrices
 
 __all__ = ["harmonic_response", "dynamic_stiffness", "eigenvalues_near", "integrate",
@@ -91,9 +93,9 @@ def _check_square(mats: TrainMatrices) -> int:
     for name in ("M", "C", "K"):
         shape = getattr(mats, name).shape
         if shape != (n, n):
-            raise ValueError(f"mats.{name} has shape {shape}; expected ({n}, {n}) like mats.M")
+            raise InputError(f"mats.{name} has shape {shape}; expected ({n}, {n}) like mats.M")
     if mats.B.shape[0] != n:
-        raise ValueError(f"mats.B has shape {mats.B.shape}; expected {n} rows like mats.M")
+        raise InputError(f"mats.B has shape {mats.B.shape}; expected {n} rows like mats.M")
     return n
 
 
@@ -116,15 +118,17 @@ def _harmonic_inputs(mats: TrainMatrices, omega: ArrayLike, forces: ArrayLike):
     n = _check_square(mats)
     omega = np.atleast_1d(np.asarray(omega, dtype=float))
     if omega.ndim != 1:
-        raise ValueError(f"omega has shape {omega.shape}; expected a scalar or a 1-D array")
+        raise InputError(f"omega has shape {omega.shape}; expected a scalar or a 1-D array")
     if not np.all(np.isfinite(omega)):
-        raise ValueError(f"omega = {omega[~np.isfinite(omega)][:3]!r}... is not finite; "
+        raise InputError(f"omega = {omega[~np.isfinite(omega)][:3]!r}... is not finite; "
                          "allowed range: finite real frequencies")
     forces = np.asarray(forces, dtype=complex)
     n_inputs = mats.B.shape[1]
     if forces.shape not in ((n_inputs,), (omega.size, n_inputs)):
-        raise ValueError(f"forces has shape {forces.shape}; expected ({n_inputs},) or "
+        raise InputError(f"forces has shape {forces.shape}; expected ({n_inputs},) or "
                          f"(len(omega), {n_inputs}) = ({omega.size}, {n_inputs})")
+    require_memory(f"a harmonic solve of {n} coordinates at {omega.size} frequencies",
+                   banded_bytes(n // 2, omega.size))
     return n, omega, forces
 
 
@@ -271,15 +275,15 @@ def eigenvalues_near(mats: TrainMatrices, sigma: complex, count: int = 6, *,
     n = _check_square(mats)
     sigma = complex(sigma)
     if not np.isfinite(sigma):
-        raise ValueError(f"sigma = {sigma!r} is not finite; allowed range: finite complex numbers")
+        raise InputError(f"sigma = {sigma!r} is not finite; allowed range: finite complex numbers")
     n_states = 2 * n
     dense = n_states <= _DENSE_EIG_MAX_STATES
     largest = n_states if dense else n_states - 2
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or not 1 <= count <= largest:
-        raise ValueError(f"count = {count!r} is out of range; allowed range: integers 1..{largest} "
+        raise InputError(f"count = {count!r} is out of range; allowed range: integers 1..{largest} "
                          f"for this {n}-coordinate train")
     if not tol >= 0:
-        raise ValueError(f"tol = {tol!r} is out of range; allowed range [0, inf)")
+        raise InputError(f"tol = {tol!r} is out of range; allowed range [0, inf)")
     if dense:
         eigs, states = _pencil_eig_dense(mats)
     else:
@@ -357,36 +361,36 @@ def _time_inputs(mats: TrainMatrices, forces, timepts, q0, qdot0, every):
     n = _check_square(mats)
     timepts = np.asarray(timepts, dtype=float)
     if timepts.ndim != 1 or timepts.size < 2 or not np.all(np.isfinite(timepts)):
-        raise ValueError(f"timepts has shape {timepts.shape}; expected a finite 1-D array of "
+        raise InputError(f"timepts has shape {timepts.shape}; expected a finite 1-D array of "
                          "at least 2 times")
     steps = np.diff(timepts)
     dt = float(steps.mean())
     if not dt > 0 or np.max(np.abs(steps - dt)) > 1e-9 * max(abs(dt), float(np.abs(timepts).max())):
-        raise ValueError(f"timepts must be increasing and equally spaced; steps range from "
+        raise InputError(f"timepts must be increasing and equally spaced; steps range from "
                          f"{steps.min()!r} to {steps.max()!r}")
     if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
-        raise ValueError(f"every = {every!r} is out of range; allowed range: integers >= 1")
+        raise InputError(f"every = {every!r} is out of range; allowed range: integers >= 1")
     n_inputs = mats.B.shape[1]
     if forces is None:
         sample = None
     elif callable(forces):
         first = np.asarray(forces(float(timepts[0])), dtype=float)
         if first.shape != (n_inputs,):
-            raise ValueError(f"forces(t) returns shape {first.shape}; expected (n_inputs,) = ({n_inputs},)")
+            raise InputError(f"forces(t) returns shape {first.shape}; expected (n_inputs,) = ({n_inputs},)")
 
         def sample(k: int) -> np.ndarray:
             return np.asarray(forces(float(timepts[k])), dtype=float)
     else:
         samples = np.asarray(forces, dtype=float)
         if samples.shape != (timepts.size, n_inputs):
-            raise ValueError(f"forces has shape {samples.shape}; expected (len(timepts), n_inputs) = "
+            raise InputError(f"forces has shape {samples.shape}; expected (len(timepts), n_inputs) = "
                              f"({timepts.size}, {n_inputs})")
         sample = samples.__getitem__
     initial = []
     for name, value in (("q0", q0), ("qdot0", qdot0)):
         value = np.zeros(n) if value is None else np.asarray(value, dtype=float)
         if value.shape != (n,) or not np.all(np.isfinite(value)):
-            raise ValueError(f"{name} has shape {value.shape}; expected ({n},) finite values")
+            raise InputError(f"{name} has shape {value.shape}; expected ({n},) finite values")
         initial.append(value)
     return n, timepts, dt, sample, initial
 

@@ -25,6 +25,9 @@ import numpy as np
 import scipy.linalg
 import scipy.optimize
 
+from ._arguments import check_params
+from ._limits import locus_bytes, require_memory
+from .errors import InputError, InputTypeError
 from .model import TERM_GROUPS, SpeedModel, TrainMatrices, assemble, resolve_terms, speed_model
 from .parameters import TrainParameters
 from .plant import first_order
@@ -137,6 +140,7 @@ def modes(params: TrainParameters, *, without: Iterable[str] | str = ()) -> Mode
     >>> [round(float(f), 4) for f in m.f_hz]
     [0.6924, 0.8571]
     """
+    check_params(params)
     A, _ = first_order(assemble(params, without=without))
     return Modes(eigenvalues=_pair_representatives(_eigensystem(A)))
 
@@ -296,25 +300,28 @@ def _track(eigs: list[np.ndarray], vecs: list[np.ndarray]) -> tuple[np.ndarray, 
 
 
 def _check_values(name: str, values: Any, *, integer: bool = False) -> np.ndarray:
-    array = np.asarray(values, dtype=float)
+    try:
+        array = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise InputTypeError(f"{name} = {values!r} is not a sequence of numbers") from None
     if array.ndim == 0:
         array = array[None]
     if array.ndim != 1 or array.size == 0:
-        raise ValueError(f"{name} = {values!r} must be a non-empty 1-D sequence of numbers")
+        raise InputError(f"{name} = {values!r} must be a non-empty 1-D sequence of numbers")
     if not np.all(np.isfinite(array)):
-        raise ValueError(f"{name} = {values!r} contains non-finite values; allowed: finite numbers")
+        raise InputError(f"{name} = {values!r} contains non-finite values; allowed: finite numbers")
     steps = np.diff(array)
     if array.size > 1 and not (np.all(steps > 0) or np.all(steps < 0)):
-        raise ValueError(f"{name} = {values!r} is not strictly monotonic; give strictly increasing "
+        raise InputError(f"{name} = {values!r} is not strictly monotonic; give strictly increasing "
                          "or strictly decreasing values")
     if integer and not np.all(array == np.round(array)):
-        raise ValueError(f"{name} = {values!r} must be integers")
+        raise InputError(f"{name} = {values!r} must be integers")
     return array
 
 
 def _field_name(params: TrainParameters, parameter: str) -> str:
     if parameter not in params.field_names():
-        raise ValueError(f"parameter = {parameter!r} is not a TrainParameters field; valid fields: "
+        raise InputError(f"parameter = {parameter!r} is not a TrainParameters field; valid fields: "
                          f"{', '.join(params.field_names())}")
     return parameter
 
@@ -349,18 +356,21 @@ def eigen_loci(params: TrainParameters, speeds: Any = None, *, parameter: str = 
     >>> loci.f_hz.round(3)[:, 2].tolist()  # the yaw mode stays in its column
     [0.238, 0.595, 0.952]
     """
+    check_params(params)
     _field_name(params, parameter)
     if parameter == "n_cars":
-        raise ValueError("parameter = 'n_cars' changes the number of modes; compute one locus per N")
+        raise InputError("parameter = 'n_cars' changes the number of modes; compute one locus per N")
     if speeds is not None and values is not None:
-        raise ValueError("give speeds or values, not both")
+        raise InputError("give speeds or values, not both")
     if speeds is not None and parameter != "U":
-        raise ValueError(f"speeds are for parameter = 'U', not {parameter!r}; use values=")
+        raise InputError(f"speeds are for parameter = 'U', not {parameter!r}; use values=")
     given = speeds if speeds is not None else values
     if given is None:
-        raise ValueError(f"give the values of {parameter!r} (speeds= or values=)")
+        raise InputError(f"give the values of {parameter!r} (speeds= or values=)")
     grid = _check_values(parameter if speeds is None else "speeds", given)
     resolve_terms(without)
+    require_memory(f"eigenvalue loci of a {params.n_cars}-car train at {grid.size} values",
+                   locus_bytes(4 * params.n_cars, grid.size))
     points = [params.replace(**{parameter: float(v)}) for v in grid]  # validates every value
 
     if parameter == "U":
@@ -447,9 +457,9 @@ def _bisect(family: SpeedModel, lo: float, hi: float, count_lo: int) -> tuple[fl
 def _speed_grid(speed_range: Any) -> np.ndarray:
     speeds = _check_values("speed_range", speed_range)
     if speeds.size < 2:
-        raise ValueError(f"speed_range = {speed_range!r} needs at least two speeds")
+        raise InputError(f"speed_range = {speed_range!r} needs at least two speeds")
     if np.any(speeds < 0):
-        raise ValueError(f"speed_range = {speed_range!r} has negative speeds; allowed range [0, inf) m/s")
+        raise InputError(f"speed_range = {speed_range!r} has negative speeds; allowed range [0, inf) m/s")
     return np.sort(speeds)
 
 
@@ -565,6 +575,7 @@ def onsets(params: TrainParameters, speed_range: Any, *,
     >>> [(o.type, round(o.U_mps, 1), round(o.f_hz, 3)) for o in found]
     [('flutter', 223.9, 0.726), ('flutter', 223.9, 0.735), ('flutter', 241.5, 0.708)]
     """
+    check_params(params)
     speeds = _speed_grid(speed_range)
     resolve_terms(without)
     family = speed_model(params, without=without)

@@ -20,19 +20,28 @@ from __future__ import annotations
 
 import concurrent.futures
 import contextlib
+import functools
 import hashlib
-import io
 import itertools
-import json
+import logging
 import math
 import multiprocessing
 import os
-import shutil
+import select
+import signal
+import threading
+import time
+import warnings
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
 import numpy as np
 
+from ._arguments import check_params
+from ._checkpoints import (Checkpoints, OutputLock, fingerprint_of, pid_alive, remove_stale_temporaries,
+                           temporary_path)
+from ._limits import dense_state_bytes, require_memory
+from .errors import InputError, InputTypeError, RunError
 from .model import resolve_terms, speed_model
 from .parameters import TrainParameters
 from .stability import _check_values, _eigensystem, _first_onset, _speed_grid, _unstable_count
@@ -45,7 +54,7 @@ ONSET_CODES = {"none": 0, "flutter": 1, "divergence": 2, "unstable": 3}
 #: Speeds scanned for the first onset when ``U`` is not swept: 0 to 600 m/s in 1 m/s steps.
 DEFAULT_SPEEDS = np.arange(0.0, 601.0, 1.0)
 
-_FORMAT = "trainss-stability-map-1"
+_FORMAT = "trainss-stability-map-2"  # 2: fingerprinted chunks, a lock
 _TARGET_CHUNKS = 64  # chunks per map; fixed by the grid alone so a resumed run splits the same way
 _CONNECT_TIMEOUT = "3s"
 # Worker processes run one BLAS thread each: with small matrices and as many processes as
@@ -56,11 +65,11 @@ _SINGLE_THREAD_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_
 # ---- validation ---------------------------------------------------------------------------
 def _check_sweep(params: TrainParameters, sweep: Mapping[str, Any]) -> dict[str, np.ndarray]:
     if not isinstance(sweep, Mapping) or not 1 <= len(sweep) <= 3:
-        raise ValueError(f"sweep = {sweep!r} must map one to three TrainParameters fields to values")
+        raise InputError(f"sweep = {sweep!r} must map one to three TrainParameters fields to values")
     axes: dict[str, np.ndarray] = {}
     for name, values in sweep.items():
         if name not in params.field_names():
-            raise ValueError(f"sweep field {name!r} is not a TrainParameters field; valid fields: "
+            raise InputError(f"sweep field {name!r} is not a TrainParameters field; valid fields: "
                              f"{', '.join(params.field_names())}")
         array = _check_values(f"sweep[{name!r}]", values, integer=name == "n_cars")
         axes[name] = array.astype(np.int32) if name == "n_cars" else array
@@ -74,8 +83,9 @@ def _point_params(params: TrainParameters, axes: dict[str, np.ndarray]) -> list[
     for combo in itertools.product(*(axes[name] for name in others)):
         changes = {name: (int(v) if name == "n_cars" else float(v)) for name, v in zip(others, combo)}
         columns.append(params.replace(**changes) if changes else params)
-    for U in axes.get("U", ()):
-        params.replace(U=float(U))
+    if "U" in axes:  # the allowed speeds are an interval: its ends validate every value
+        params.replace(U=float(axes["U"].min()))
+        params.replace(U=float(axes["U"].max()))
     return columns
 
 
@@ -83,13 +93,27 @@ def _connect(scheduler: str):
     try:
         import distributed
     except ImportError:  # pragma: no cover - an optional dependency
-        raise ValueError(f"scheduler = {scheduler!r} needs dask.distributed "
+        raise InputError(f"scheduler = {scheduler!r} needs dask.distributed "
                          "(pip install 'trainss[distributed]')") from None
     try:
         return distributed.Client(scheduler, timeout=_CONNECT_TIMEOUT, set_as_default=False)
     except (OSError, TimeoutError) as exc:
-        raise ValueError(f"scheduler = {scheduler!r} is unreachable ({exc}); start a Dask scheduler "
+        raise InputError(f"scheduler = {scheduler!r} is unreachable ({exc}); start a Dask scheduler "
                          "there or use scheduler='processes' or 'serial'") from None
+
+
+def _close(client) -> None:
+    """Close a Dask client; after a lost scheduler, without its logged reconnection tracebacks."""
+    loggers = [logging.getLogger(name) for name in ("distributed", "distributed.client")]
+    levels = [logger.level for logger in loggers]
+    if client.status != "running":
+        for logger in loggers:
+            logger.setLevel(logging.CRITICAL)
+    try:
+        client.close()
+    finally:
+        for logger, level in zip(loggers, levels):
+            logger.setLevel(level)
 
 
 def _check_scheduler(scheduler: str | None) -> str:
@@ -99,7 +123,7 @@ def _check_scheduler(scheduler: str | None) -> str:
         return scheduler
     if isinstance(scheduler, str) and scheduler.startswith("tcp://") and scheduler.count(":") == 2:
         return scheduler
-    raise ValueError(f"scheduler = {scheduler!r} is not valid; use None, 'processes', 'serial' or "
+    raise InputError(f"scheduler = {scheduler!r} is not valid; use None, 'processes', 'serial' or "
                      "a Dask scheduler address 'tcp://host:port'")
 
 
@@ -128,81 +152,130 @@ def _compute_chunk(task: dict) -> dict[str, np.ndarray]:
 
 
 # ---- checkpoints --------------------------------------------------------------------------
-def _fingerprint(params: TrainParameters, axes: dict[str, np.ndarray], speeds: np.ndarray,
-                 without: tuple[str, ...], chunk_columns: int) -> str:
+@functools.lru_cache(maxsize=1)
+def _code_digest() -> str:
+    """Digest of the source that computes a map: checkpoints of other code are never reused."""
     digest = hashlib.sha256()
-    digest.update(json.dumps([_FORMAT, repr(sorted(params.to_dict().items())), list(without),
-                              chunk_columns, list(axes)]).encode())
-    for array in list(axes.values()) + [speeds]:
-        digest.update(np.ascontiguousarray(array, dtype=float).tobytes())
-    return digest.hexdigest()
+    for module in ("parameters", "model", "plant", "stability", "sweep"):
+        digest.update(Path(__file__).with_name(f"{module}.py").read_bytes())
+    return digest.hexdigest()[:16]
 
 
-def _atomic_write(path: Path, data: bytes) -> None:
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "wb") as handle:
-        handle.write(data)
-        handle.flush()
-        os.fsync(handle.fileno())
-    os.replace(tmp, path)
+def _grid_summary(values: np.ndarray) -> str:
+    array = np.ascontiguousarray(values, dtype=float)
+    digest = hashlib.sha256(array.tobytes()).hexdigest()[:12]
+    return f"{array.size} values {array[0]:g}..{array[-1]:g} #{digest}"
 
 
-def _part_path(parts: Path, index: int) -> Path:
-    return parts / f"chunk-{index:06d}.npz"
+def _json_value(value: Any) -> Any:
+    if isinstance(value, tuple):
+        return [_json_value(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return repr(value)
+    return value
 
 
-def _save_part(parts: Path, result: dict[str, np.ndarray]) -> None:
-    buffer = io.BytesIO()
-    np.savez(buffer, **result)
-    _atomic_write(_part_path(parts, int(result["index"])), buffer.getvalue())
-
-
-def _load_parts(parts: Path, fingerprint: str, n_chunks: int) -> dict[int, dict[str, np.ndarray]]:
-    manifest = parts / "manifest.json"
-    if not manifest.exists():
-        return {}
-    found = json.loads(manifest.read_text()).get("fingerprint")
-    if found != fingerprint:
-        raise ValueError(f"resume: the checkpoints in {parts} belong to a different map "
-                         "(other parameters, sweep or speeds); remove them or use resume=False")
-    done = {}
-    for index in range(n_chunks):
-        path = _part_path(parts, index)
-        if path.exists():
-            with np.load(path) as data:
-                done[index] = {key: data[key] for key in data.files}
-    return done
+def _problem(params: TrainParameters, axes: dict[str, np.ndarray], speeds: np.ndarray,
+             without: tuple[str, ...], chunk_columns: int, n_modes: int) -> dict[str, Any]:
+    """Everything a map's values depend on, as JSON: the fields not swept, the grids, the code."""
+    fixed = {name: _json_value(value) for name, value in params.to_dict().items() if name not in axes}
+    grids = {f"sweep {name}": _grid_summary(values) for name, values in axes.items()}
+    return {"format": _FORMAT, "code": _code_digest(), **fixed, "swept": list(axes), **grids,
+            "speeds": _grid_summary(speeds), "without": list(without), "chunk_columns": chunk_columns,
+            "n_modes": n_modes}
 
 
 # ---- execution ----------------------------------------------------------------------------
-def _run_chunks(tasks: list[dict], scheduler: str, workers: int | None, client, on_done) -> None:
+def _run_chunks(tasks: list[dict], scheduler: str, workers: int | None, client, on_done,
+                hint: str) -> None:
     if not tasks:
         return
     if scheduler == "serial":
         for task in tasks:
             on_done(_compute_chunk(task))
     elif scheduler == "processes":
-        count = min(workers or os.cpu_count() or 1, len(tasks))
-        with _single_threaded_children():
-            pool = concurrent.futures.ProcessPoolExecutor(max_workers=count, mp_context=_worker_context())
-            try:
-                futures = [pool.submit(_compute_chunk, task) for task in tasks]
-                for future in concurrent.futures.as_completed(futures):
-                    on_done(future.result())
-            except concurrent.futures.process.BrokenProcessPool as exc:
-                raise RuntimeError("the worker processes of scheduler='processes' died; a script run "
-                                   "from stdin cannot start them (run it from a file with an "
-                                   "`if __name__ == '__main__':` guard) or use scheduler='serial'") from exc
-            finally:
-                pool.shutdown(wait=True, cancel_futures=True)
+        _run_local(tasks, workers, on_done, hint)
     else:
-        import distributed
+        _run_dask(tasks, scheduler, client, on_done, hint)
 
-        futures = [client.submit(_compute_chunk, task, pure=False) for task in tasks]
+
+def _run_local(tasks: list[dict], workers: int | None, on_done, hint: str) -> None:
+    count = min(workers or os.cpu_count() or 1, len(tasks))
+    with _single_threaded_children():
+        pool = concurrent.futures.ProcessPoolExecutor(max_workers=count, mp_context=_worker_context(),
+                                                      initializer=_worker_start, initargs=(os.getpid(),))
         try:
-            for future in distributed.as_completed(futures, loop=client.loop):  # client is not the default
+            futures = [pool.submit(_compute_chunk, task) for task in tasks]
+            for future in concurrent.futures.as_completed(futures):
                 on_done(future.result())
+        except concurrent.futures.process.BrokenProcessPool:
+            cause = _worker_deaths(pool)
+            raise RunError(f"a worker process of scheduler='processes' died ({cause}); {hint}") from None
+        except BaseException:  # an interrupt, or an error in this process: stop the workers now
+            _terminate_workers(pool)
+            raise
         finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _worker_processes(pool) -> list:
+    # the executor keeps its processes in this attribute (CPython 3.8-3.13); Python 3.14 has
+    # terminate_workers(), which is what this and `_terminate_workers` stand in for
+    return list((getattr(pool, "_processes", None) or {}).values())
+
+
+def _worker_deaths(pool) -> str:
+    codes = sorted({p.exitcode for p in _worker_processes(pool) if p.exitcode not in (None, 0)})
+    if not codes:
+        return "cause unknown"
+    texts = [f"killed by {signal.Signals(-c).name}" if c < 0 and -c in signal.valid_signals()
+             else f"exit status {c}" for c in codes]
+    oom = " (SIGKILL: possibly the system running out of memory)" if -signal.SIGKILL in codes else ""
+    return ", ".join(texts) + oom
+
+
+def _terminate_workers(pool) -> None:
+    for process in _worker_processes(pool):
+        if process.is_alive():
+            process.terminate()
+    for process in _worker_processes(pool):
+        process.join(timeout=5)
+
+
+def _worker_start(parent: int) -> None:
+    """Initializer of every local worker: ignore Ctrl-C (the parent stops the workers) and exit
+    as soon as the parent is gone, even when it was killed with SIGKILL (the workers' parent is
+    the fork server, so no parent-death signal reaches them)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(target=_exit_with, args=(parent,), daemon=True, name="trainss-parent-watch").start()
+
+
+def _exit_with(parent: int) -> None:
+    try:
+        handle = os.pidfd_open(parent)
+    except (AttributeError, OSError):  # not Linux >= 5.3: poll
+        while pid_alive(parent):
+            time.sleep(0.5)
+    else:
+        select.select([handle], [], [])  # readable once the parent has exited
+    os._exit(1)
+
+
+def _run_dask(tasks: list[dict], scheduler: str, client, on_done, hint: str) -> None:
+    import distributed
+
+    lost = (OSError, TimeoutError, concurrent.futures.CancelledError, distributed.comm.CommClosedError,
+            distributed.scheduler.KilledWorker)
+    try:
+        futures = [client.submit(_compute_chunk, task, pure=False) for task in tasks]
+        for future in distributed.as_completed(futures, loop=client.loop):  # client is not the default
+            on_done(future.result())
+    except lost as exc:
+        what = ("a chunk killed every worker that ran it" if isinstance(exc, distributed.scheduler.KilledWorker)
+                else f"lost the connection to the Dask scheduler {scheduler}")
+        raise RunError(f"{what} ({type(exc).__name__}); {hint}") from None
+    finally:
+        with contextlib.suppress(Exception):  # the scheduler may be gone
             client.cancel(futures)
 
 
@@ -233,6 +306,28 @@ def _single_threaded_children():
                 os.environ.pop(key, None)
             else:
                 os.environ[key] = value
+
+
+class MapTerminated(KeyboardInterrupt):
+    """SIGTERM during a map: raised like Ctrl-C, so that the workers, lock and temporaries are cleaned up."""
+
+
+@contextlib.contextmanager
+def _terminate_as_interrupt():
+    """Turn SIGTERM into `MapTerminated` while a map runs (main thread, default handler only)."""
+    if threading.current_thread() is not threading.main_thread() \
+            or signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL:
+        yield
+        return
+
+    def terminated(signum, frame):
+        raise MapTerminated("terminated (SIGTERM)")
+
+    signal.signal(signal.SIGTERM, terminated)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def _netcdf_attrs(params: TrainParameters, axes: dict[str, np.ndarray], speeds: np.ndarray,
@@ -290,7 +385,7 @@ def _dataset(params: TrainParameters, axes: dict[str, np.ndarray], results: dict
 
 
 def _write_netcdf(ds, out: Path) -> None:
-    tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
+    tmp = temporary_path(out)
     try:
         ds.to_netcdf(tmp, engine="scipy", format="NETCDF3_64BIT")
         with open(tmp, "rb") as handle:
@@ -299,6 +394,36 @@ def _write_netcdf(ds, out: Path) -> None:
     finally:
         if tmp.exists():
             tmp.unlink()
+
+
+def _check_out(out: Any, resume: bool) -> Path | None:
+    if out is None:
+        if resume:
+            raise InputError("resume=True needs out (the file whose checkpoints are resumed)")
+        return None
+    if not isinstance(out, (str, os.PathLike)):
+        raise InputTypeError(f"out = {out!r} is not a file name (str or pathlib.Path)")
+    out = Path(out)
+    if out.is_dir():
+        raise InputError(f"out = {str(out)!r} is a directory; give a file name, e.g. {str(out / 'map.nc')!r}")
+    if not out.parent.is_dir():
+        raise InputError(f"out = {str(out)!r}: directory {str(out.parent)!r} does not exist")
+    if not os.access(out.parent, os.W_OK | os.X_OK) or (out.exists() and not os.access(out, os.W_OK)):
+        raise InputError(f"out = {str(out)!r} cannot be written (permission denied)")
+    return out
+
+
+def _finished_map(out: Path, fingerprint: str):
+    """The map already in ``out`` if it is this problem's, else None (a damaged file is noted)."""
+    import xarray as xr
+
+    try:
+        finished = xr.load_dataset(out, engine="scipy")
+    except Exception as exc:  # noqa: BLE001 - any unreadable file is recomputed, whatever the reader raises
+        warnings.warn(f"{out} is damaged or not a netCDF-3 map ({type(exc).__name__}); it is computed "
+                      "again from the checkpoints and replaced", RuntimeWarning, stacklevel=3)
+        return None
+    return finished if finished.attrs.get("fingerprint") == fingerprint else None
 
 
 def stability_map(params: TrainParameters, sweep: Mapping[str, Iterable[float]], *,
@@ -328,11 +453,14 @@ def stability_map(params: TrainParameters, sweep: Mapping[str, Iterable[float]],
     workers : int, optional
         Number of local processes (``"processes"`` only; default all cores).
     out : path, optional
-        netCDF file to write (atomically); finished chunks are checkpointed in
-        ``<out>.parts/`` until the map is complete.
+        netCDF file to write (atomically). While the map runs, ``<out>.lock``
+        holds it (a second run on the same file is refused), and finished
+        chunks are checkpointed in ``<out>.parts/``, each with the
+        fingerprint of the problem (parameters, grids, terms, code).
     resume : bool
-        Reuse the checkpoints of an interrupted run with the same inputs (or
-        return the finished file) instead of starting again.
+        Reuse the checkpoints of an interrupted run of the same problem (or
+        return the finished file) instead of starting again; checkpoints of
+        another problem are refused, never mixed in.
     progress : bool
         Show a progress bar (tqdm, on stderr).
 
@@ -348,6 +476,15 @@ def stability_map(params: TrainParameters, sweep: Mapping[str, Iterable[float]],
         ``unstable`` means unstable at the first speed) and ``critical_f_hz``
         over the fields other than ``U``. The fixed parameters are attrs.
 
+    Raises
+    ------
+    trainss.InputError
+        Bad input, a map too large for this machine's memory, checkpoints of
+        another problem, or an output that is a directory or not ours to use.
+    trainss.RunError
+        The output is locked by a live run, or a worker or the Dask
+        scheduler died (the finished chunks are kept for ``resume=True``).
+
     Examples
     --------
     >>> from trainss import preset, stability_map
@@ -359,6 +496,7 @@ def stability_map(params: TrainParameters, sweep: Mapping[str, Iterable[float]],
     >>> ds["onset_type"].values.tolist(), ds["critical_speed"].attrs["units"]
     ([1, 1], 'm/s')
     """
+    check_params(params)
     axes = _check_sweep(params, sweep)
     without = tuple(sorted(resolve_terms(without)))
     if speeds is None:
@@ -366,64 +504,67 @@ def stability_map(params: TrainParameters, sweep: Mapping[str, Iterable[float]],
     speeds = _speed_grid(speeds)
     scheduler = _check_scheduler(scheduler)
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
-        raise ValueError(f"workers = {workers!r} must be an integer >= 1")
-    columns = _point_params(params, axes)
-    out = None if out is None else Path(out)
-    if resume and out is None:
-        raise ValueError("resume=True needs out (the file whose checkpoints are resumed)")
-    if out is not None and not out.parent.is_dir():
-        raise ValueError(f"out = {str(out)!r}: directory {str(out.parent)!r} does not exist")
-
+        raise InputError(f"workers = {workers!r} must be an integer >= 1")
+    out = _check_out(out, resume)
     n_modes = 4 * int(max(axes["n_cars"].max(), 1) if "n_cars" in axes else params.n_cars)
+    U_values = axes.get("U")
+    points_per_column = 1 if U_values is None else U_values.size
+    n_points = math.prod(values.size for values in axes.values())
+    local = (workers or os.cpu_count() or 1) if scheduler == "processes" else 1
+    # the eigenvalues are held about four times over (chunks, merged, reordered, netCDF); each
+    # local process holds one dense state-space problem
+    require_memory(f"a stability map of {n_points} points with {n_modes} eigenvalues each",
+                   4 * 16.0 * n_points * n_modes + local * dense_state_bytes(n_modes))
+    columns = _point_params(params, axes)
     chunk_columns = max(1, math.ceil(len(columns) / _TARGET_CHUNKS))
     n_chunks = math.ceil(len(columns) / chunk_columns)
-    fingerprint = _fingerprint(params, axes, speeds, without, chunk_columns)
-    U_values = axes.get("U")
+    description = _problem(params, axes, speeds, without, chunk_columns, n_modes)
+    fingerprint = fingerprint_of(description)
 
-    client = _connect(scheduler) if scheduler.startswith("tcp://") else None
-    try:
-        parts = None if out is None else out.with_name(out.name + ".parts")
-        if resume and out.exists():
-            import xarray as xr
-
-            finished = xr.load_dataset(out, engine="scipy")
-            if finished.attrs.get("fingerprint") == fingerprint:
-                if parts.exists():
-                    shutil.rmtree(parts)
-                return finished
+    with contextlib.ExitStack() as stack:
+        client = _connect(scheduler) if scheduler.startswith("tcp://") else None
+        if client is not None:
+            stack.callback(_close, client)
         results: dict[int, dict] = {}
-        if parts is not None:
+        store = None
+        if out is not None:
+            store = Checkpoints(out, description)
+            stack.enter_context(OutputLock(out, "trainss.stability_map"))
+            store.check_ownership()
+            remove_stale_temporaries(out.parent, out.name)
+            if resume and out.exists():
+                finished = _finished_map(out, fingerprint)
+                if finished is not None:
+                    store.remove()
+                    return finished
+            store.start(resume)
             if resume:
-                results = _load_parts(parts, fingerprint, n_chunks)
-            elif parts.exists():
-                shutil.rmtree(parts)
-            parts.mkdir(exist_ok=True)
-            _atomic_write(parts / "manifest.json", json.dumps({"fingerprint": fingerprint}).encode())
+                results = store.load(n_chunks)
+            hint = (f"the finished chunks are checkpointed in {store.directory}: run again with "
+                    "resume=True (--resume) to compute only the rest")
+        else:
+            hint = "run again (with out= the finished chunks are checkpointed and resumed)"
+        stack.enter_context(_terminate_as_interrupt())
 
         tasks = [{"index": i, "columns": columns[i * chunk_columns:(i + 1) * chunk_columns],
                   "U_values": U_values, "speeds": speeds, "without": without, "n_modes": n_modes}
                  for i in range(n_chunks) if i not in results]
-        points_per_column = 1 if U_values is None else U_values.size
 
         from tqdm.auto import tqdm
 
-        with tqdm(total=len(columns) * points_per_column, unit="point", disable=not progress,
-                  desc="stability map") as bar:
+        with tqdm(total=n_points, unit="point", disable=not progress, desc="stability map") as bar:
             bar.update(sum(len(r["critical_speed"]) for r in results.values()) * points_per_column)
 
             def on_done(result: dict) -> None:
-                if parts is not None:
-                    _save_part(parts, result)
+                if store is not None:
+                    store.save(int(result["index"]), result)
                 results[int(result["index"])] = result
                 bar.update(len(result["critical_speed"]) * points_per_column)
 
-            _run_chunks(tasks, scheduler, workers, client, on_done)
-    finally:
-        if client is not None:
-            client.close()
+            _run_chunks(tasks, scheduler, workers, client, on_done, hint)
 
-    ds = _dataset(params, axes, results, speeds, without, fingerprint, n_modes)
-    if out is not None:
-        _write_netcdf(ds, out)
-        shutil.rmtree(parts)
+        ds = _dataset(params, axes, results, speeds, without, fingerprint, n_modes)
+        if out is not None:
+            _write_netcdf(ds, out)
+            store.remove()
     return ds

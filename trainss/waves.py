@@ -41,6 +41,8 @@ import scipy.linalg
 import scipy.optimize
 from numpy.typing import ArrayLike
 
+from ._arguments import check_params
+from .errors import InputError
 from .model import BlochBlocks, assemble, bloch_blocks
 from .parameters import TrainParameters
 from .solvers import harmonic_response
@@ -68,18 +70,18 @@ _MIRROR_ATOL = 8 * np.finfo(float).eps * math.pi  # k and -k' pair up to this (r
 def _real_array(name: str, values: ArrayLike, allowed: str) -> np.ndarray:
     array = np.asarray(values)
     if np.iscomplexobj(array):
-        raise ValueError(f"{name} must be real; got complex values; allowed range {allowed}")
+        raise InputError(f"{name} must be real; got complex values; allowed range {allowed}")
     try:
         array = np.atleast_1d(array.astype(float))
     except (TypeError, ValueError):
-        raise ValueError(f"{name} = {values!r} is not an array of numbers; allowed range {allowed}") from None
+        raise InputError(f"{name} = {values!r} is not an array of numbers; allowed range {allowed}") from None
     if array.ndim != 1:
-        raise ValueError(f"{name} must be a number or a 1-D array; got shape {array.shape}")
+        raise InputError(f"{name} must be a number or a 1-D array; got shape {array.shape}")
     if array.size == 0:
-        raise ValueError(f"{name} is empty; give at least one value in {allowed}")
+        raise InputError(f"{name} is empty; give at least one value in {allowed}")
     bad = ~np.isfinite(array)
     if bad.any():
-        raise ValueError(f"{name} = {float(array[bad][0])!r} is not finite; allowed range {allowed}")
+        raise InputError(f"{name} = {float(array[bad][0])!r} is not finite; allowed range {allowed}")
     return array
 
 
@@ -88,7 +90,7 @@ def _check_k(k: ArrayLike, name: str = "k") -> np.ndarray:
     k = _real_array(name, k, allowed)
     outside = np.abs(k) > math.pi * (1 + 1e-12)
     if outside.any():
-        raise ValueError(f"{name} = {float(k[outside][0])!r} is out of range; allowed range {allowed}")
+        raise InputError(f"{name} = {float(k[outside][0])!r} is out of range; allowed range {allowed}")
     return np.clip(k, -math.pi, math.pi)
 
 
@@ -98,7 +100,7 @@ def _check_omega(omega: ArrayLike) -> np.ndarray:
 
 def _car_length(params: TrainParameters) -> float:
     if not params.is_uniform:
-        raise ValueError("the infinite train needs identical cars and joints; "
+        raise InputError("the infinite train needs identical cars and joints; "
                          "per-car or per-joint tuples were given")
     return float(params.car_length)
 
@@ -653,6 +655,7 @@ def dispersion(params: TrainParameters, k: ArrayLike, *, without: Iterable[str] 
     >>> round(float(d.phase_velocity[0, 0]), 2)  # Mode 1's slowest wave, m/s
     35.57
     """
+    check_params(params)
     k = _check_k(k)
     car_length = _car_length(params)
     return _dispersion_from_blocks(bloch_blocks(params, without=without), k, car_length)
@@ -873,6 +876,7 @@ def bands(params: TrainParameters, *, without: Iterable[str] | str = ()) -> Band
     >>> [(round(x.f_min_hz, 4), round(x.f_max_hz, 4)) for x in b.bands]
     [(0.6924, 0.7114), (0.9018, 1.5086)]
     """
+    check_params(params)
     car_length = _car_length(params)
     blocks = bloch_blocks(params, without=without)
     k = np.linspace(-math.pi, math.pi, 2 * _BAND_GRID - 1)
@@ -965,6 +969,7 @@ def wavenumbers(params: TrainParameters, omega: ArrayLike, *, without: Iterable[
     >>> round(float(w.propagation_constant[0, 0]), 4) != 0, float(w.attenuation_db_per_car[0])
     (True, 0.0)
     """
+    check_params(params)
     omega = _check_omega(omega)
     car_length = _car_length(params)
     blocks = bloch_blocks(params, without=without)
@@ -1208,14 +1213,15 @@ def wave_loci(params: TrainParameters, k: float, speeds: ArrayLike, *, k0: float
     >>> [(o.type, round(o.u, 1)) for o in loci.onsets]
     [('divergence', 108.4)]
     """
+    check_params(params)
     if np.ndim(k) != 0:
-        raise ValueError(f"k must be one number in [-pi, pi] (rad per car); got an array of shape {np.shape(k)}")
+        raise InputError(f"k must be one number in [-pi, pi] (rad per car); got an array of shape {np.shape(k)}")
     k = float(_check_k(k)[0])
     speeds = _real_array("speeds", speeds, "increasing speeds >= 0 m/s")
     if (speeds < 0).any():
-        raise ValueError(f"speeds = {float(speeds[speeds < 0][0])!r} is negative; allowed range [0, inf) m/s")
+        raise InputError(f"speeds = {float(speeds[speeds < 0][0])!r} is negative; allowed range [0, inf) m/s")
     if (np.diff(speeds) <= 0).any():
-        raise ValueError("speeds must be strictly increasing")
+        raise InputError("speeds must be strictly increasing")
     groups = params.dimensionless(k0)
     _car_length(params)
     blocks, roots = _cells_versus_speed(params, k, speeds, without)
@@ -1295,7 +1301,7 @@ class Transmission:
         array([14.48])
         """
         if not 1 <= first < last <= self.n_cars:
-            raise ValueError(f"cars ({first}, {last}) must satisfy 1 <= first < last <= {self.n_cars}")
+            raise InputError(f"cars ({first}, {last}) must satisfy 1 <= first < last <= {self.n_cars}")
         amp = self.car_amplitude
         return 20 * np.log10(amp[:, first - 1] / amp[:, last - 1]) / (last - first)
 
@@ -1343,6 +1349,7 @@ def transmission(params: TrainParameters, omega: ArrayLike, *, without: Iterable
     >>> t.response.shape
     (1, 10)
     """
+    check_params(params)
     omega = _check_omega(omega)
     mats = assemble(params, without=without, sparse=True)
     force = np.zeros(2 * params.n_cars)

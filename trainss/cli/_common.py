@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import sys
@@ -11,11 +12,12 @@ from typing import Any, Callable
 
 import numpy as np
 
+from .._limits import MEMORY_ENV, memory_limit_override, parse_size, require_points
 from ..parameters import TrainParameters
 from ..presets import preset
 
-__all__ = ["Command", "UsageError", "add_train_arguments", "train_from_args", "parse_value",
-           "parse_range", "print_json"]
+__all__ = ["Command", "UsageError", "add_train_arguments", "add_memory_argument", "memory_limit_from_args",
+           "train_from_args", "parse_value", "parse_range", "print_json"]
 
 
 class UsageError(Exception):
@@ -71,18 +73,38 @@ def parse_range(text: str, name: str = "range") -> np.ndarray:
         numbers = [float(p) for p in parts]
     except ValueError:
         raise UsageError(f"{name} = {text!r} is not START:STOP:STEP") from None
+    if not all(math.isfinite(x) for x in numbers):
+        raise UsageError(f"{name} = {text!r} is not START:STOP:STEP with finite numbers")
     if len(numbers) == 1:
         return np.array(numbers)
-    if len(numbers) != 3 or not all(math.isfinite(x) for x in numbers):
+    if len(numbers) != 3:
         raise UsageError(f"{name} = {text!r} is not START:STOP:STEP with finite numbers")
     start, stop, step = numbers
     if step <= 0 or stop < start:
         raise UsageError(f"{name} = {text!r} needs STEP > 0 and STOP >= START")
-    count = int(math.floor((stop - start) / step + 1e-9)) + 1
+    spans = (stop - start) / step
+    require_points(name, spans + 1)
+    if not step > 1e-12 * max(abs(start), abs(stop)):
+        raise UsageError(f"{name} = {text!r}: STEP is below the resolution of START and STOP "
+                         "(1e-12 of them); give a larger STEP")
+    count = int(math.floor(spans + 1e-9)) + 1
     values = start + step * np.arange(count)
     if stop - values[-1] > 1e-9 * max(1.0, abs(stop)):
         values = np.append(values, stop)
     return values
+
+
+def add_memory_argument(parser: argparse.ArgumentParser) -> None:
+    """--max-memory SIZE: the memory limit of this run (see `trainss._limits`)."""
+    parser.add_argument("--max-memory", metavar="SIZE", default=None,
+                        help=f"refuse work estimated above SIZE (e.g. 8G; 'none': no limit; default "
+                             f"${MEMORY_ENV} or half of this machine's memory)")
+
+
+def memory_limit_from_args(args: argparse.Namespace):
+    """A context that applies --max-memory for the command's run."""
+    text = getattr(args, "max_memory", None)
+    return contextlib.nullcontext() if text is None else memory_limit_override(parse_size(text))
 
 
 def add_train_arguments(parser: argparse.ArgumentParser) -> None:

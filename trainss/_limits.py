@@ -1,0 +1,244 @@
+"""Size limits: estimate the memory of a job before it starts, and refuse what cannot fit.
+
+Every estimate here is an upper bound measured on this code (peak resident memory
+over the job, with margin), so a job that passes the check runs and one that fails
+it would have died of a ``MemoryError`` or pushed the machine into swap.
+
+The limit is half of this machine's physical memory, or the size in the
+environment variable ``TRAINSS_MAX_MEMORY`` (bytes, or with a suffix: ``500M``,
+``64G``, ``1.5T``; ``none`` switches the check off), or the command line's
+``--max-memory SIZE``. A refused job raises `trainss.TooLargeError` naming the
+job, its size and the limit, before any of the work is done.
+
+Independent of memory, a train has at most `MAX_CARS` cars and a command-line
+range ``START:STOP:STEP`` at most `MAX_GRID_POINTS` points.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+from typing import Iterator
+
+from .errors import InputError, TooLargeError
+
+__all__ = ["MAX_CARS", "MAX_GRID_POINTS", "MEMORY_ENV", "memory_limit", "memory_limit_override",
+           "parse_size", "format_size", "require_memory", "require_points", "dense_state_bytes", "locus_bytes",
+           "dense_dof_bytes", "banded_bytes", "wave_point_bytes"]
+
+MAX_CARS = 1_000_000
+"""Largest train: a banded steady-state solve of a million cars takes about 2.5 GB and 10 s;
+anything longer is no longer a train (25 000 km of 25 m cars)."""
+
+MAX_GRID_POINTS = 10_000_000
+"""Largest range parsed from ``START:STOP:STEP``: at a dense eigen-solve per speed (the
+cheapest per-point work of the speed scans) ten million points already take days."""
+
+MEMORY_ENV = "TRAINSS_MAX_MEMORY"
+
+_DEFAULT_FRACTION = 0.5  # of the physical memory: the rest is the system's and other jobs'
+_FALLBACK_BYTES = 4 * 2**30  # when the physical memory cannot be read
+_SUFFIXES = {"": 1, "B": 1, "K": 2**10, "M": 2**20, "G": 2**30, "T": 2**40}
+_override: list[float] = []
+
+# Bytes per unit of work (peak resident memory measured with ru_maxrss on the operations
+# named, then rounded up by about a factor of two):
+# - a dense state-space job on n states (assembly, first_order, control.ss, eigenvalues and
+#   eigenvectors, the energy groups of `onsets`): 10 copies of an n x n float64 matrix
+#   (measured: 3.3-3.7 copies for `modes`, 6.1-6.8 for `plant`, 6.8-7.1 for `onsets`,
+#   N = 200-400 cars), and for loci 80 bytes per entry and parameter value (eigenvectors and
+#   shapes kept at every value: 24 copies measured at 2 values);
+_DENSE_STATE_COPIES = 10
+_LOCUS_BYTES_PER_ENTRY = 80
+# - a banded solve (sparse assembly and one banded LU per frequency): 5 kB per car plus
+#   64 B per car and frequency (measured: 2.3 kB per car for `steady_state`, 1e5-4e5 cars;
+#   the output is 2N complex numbers, 32 B per car, per frequency);
+_BANDED_BYTES_PER_CAR = 5_000
+_BANDED_BYTES_PER_CAR_AND_FREQUENCY = 64
+# - the infinite train at one k: the roots, shapes and slopes kept (some 400 B) and the
+#   branch following's sorting arrays.
+_WAVE_BYTES_PER_POINT = 2_000
+
+
+def parse_size(text: str) -> float:
+    """Bytes of a size such as ``"500M"``, ``"64G"``, ``"1e9"``; ``"none"`` is no limit.
+
+    Examples
+    --------
+    >>> from trainss._limits import parse_size
+    >>> parse_size("64G") == 64 * 2**30, parse_size("1e9"), parse_size("none")
+    (True, 1000000000.0, inf)
+    """
+    cleaned = str(text).strip().upper().removesuffix("IB").removesuffix("B")
+    if cleaned in ("NONE", "INF", "UNLIMITED"):
+        return math.inf
+    unit = cleaned[-1:] if cleaned[-1:] in _SUFFIXES else ""
+    try:
+        value = float(cleaned[:len(cleaned) - len(unit)]) * _SUFFIXES[unit]
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        raise InputError(f"memory size {text!r} is not valid; give bytes or a size such as 500M, 64G "
+                         "or 1.5T (or 'none' for no limit)")
+    return value
+
+
+def format_size(nbytes: float) -> str:
+    """A byte count for people: ``"17.2 GB"``.
+
+    Examples
+    --------
+    >>> from trainss._limits import format_size
+    >>> format_size(1.5e3), format_size(17.2e9), format_size(3e21)
+    ('1.5 kB', '17.2 GB', '3e+09 TB')
+    """
+    for unit, size in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
+        if nbytes >= size:
+            value = nbytes / size
+            return f"{value:.3g} {unit}" if value < 1e4 else f"{value:.2g} {unit}"
+    return f"{nbytes:.0f} B"
+
+
+def _physical_memory() -> float:
+    try:
+        return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (AttributeError, ValueError, OSError):  # not a POSIX system
+        return float(_FALLBACK_BYTES / _DEFAULT_FRACTION)
+
+
+def _limit_and_source() -> tuple[float, str]:
+    if _override:
+        return _override[-1], "set by --max-memory"
+    text = os.environ.get(MEMORY_ENV)
+    if text:
+        return parse_size(text), f"set by {MEMORY_ENV}"
+    return _DEFAULT_FRACTION * _physical_memory(), "half of this machine's memory"
+
+
+def memory_limit() -> float:
+    """The memory a single job may take, bytes (``inf``: no limit).
+
+    Examples
+    --------
+    >>> from trainss._limits import memory_limit, memory_limit_override
+    >>> with memory_limit_override(2**30):
+    ...     memory_limit() == 2**30
+    True
+    """
+    return _limit_and_source()[0]
+
+
+@contextlib.contextmanager
+def memory_limit_override(nbytes: float) -> Iterator[None]:
+    """Use ``nbytes`` as the limit inside the block (the command line's ``--max-memory``).
+
+    Examples
+    --------
+    >>> import math
+    >>> from trainss._limits import memory_limit, memory_limit_override
+    >>> with memory_limit_override(math.inf):
+    ...     memory_limit()
+    inf
+    """
+    _override.append(float(nbytes))
+    try:
+        yield
+    finally:
+        _override.pop()
+
+
+def require_memory(what: str, nbytes: float) -> None:
+    """Refuse (`trainss.TooLargeError`) a job whose estimate exceeds the limit.
+
+    Examples
+    --------
+    >>> from trainss._limits import memory_limit_override, require_memory
+    >>> with memory_limit_override(1e9):
+    ...     require_memory("a 2-car job", 1e6)
+    ...     require_memory("modes of a 100000-car train", 2.5e13)
+    Traceback (most recent call last):
+    ...
+    trainss.errors.TooLargeError: modes of a 100000-car train would need about 25 TB of memory; the limit is 1 GB (set by --max-memory); raise it with --max-memory SIZE or TRAINSS_MAX_MEMORY=SIZE (e.g. 64G) if this machine really has the memory
+    """
+    limit, source = _limit_and_source()
+    if nbytes > limit:
+        raise TooLargeError(f"{what} would need about {format_size(nbytes)} of memory; the limit is "
+                            f"{format_size(limit)} ({source}); raise it with --max-memory SIZE or "
+                            f"{MEMORY_ENV}=SIZE (e.g. 64G) if this machine really has the memory")
+
+
+def require_points(name: str, count: float) -> None:
+    """Refuse a grid of more than `MAX_GRID_POINTS` points before it is allocated.
+
+    Examples
+    --------
+    >>> from trainss._limits import require_points
+    >>> require_points("--speeds", 1e18)
+    Traceback (most recent call last):
+    ...
+    trainss.errors.TooLargeError: --speeds has 1e+18 points; the limit is 10000000 points (a coarser STEP or a shorter range)
+    """
+    if not count <= MAX_GRID_POINTS:
+        raise TooLargeError(f"{name} has {count:.3g} points; the limit is {MAX_GRID_POINTS} points "
+                            "(a coarser STEP or a shorter range)")
+
+
+def dense_state_bytes(n_states: int) -> float:
+    """Peak memory of a dense state-space job (matrices, eigenvalues, vectors) on n states.
+
+    Examples
+    --------
+    >>> from trainss._limits import dense_state_bytes, format_size
+    >>> format_size(dense_state_bytes(4 * 10_000_000))
+    '1.3e+05 TB'
+    """
+    return _DENSE_STATE_COPIES * 8.0 * float(n_states) ** 2
+
+
+def locus_bytes(n_states: int, n_values: int) -> float:
+    """Peak memory of eigenvalues and eigenvectors followed over ``n_values`` parameter values.
+
+    Examples
+    --------
+    >>> from trainss._limits import dense_state_bytes, locus_bytes
+    >>> locus_bytes(100, 3) == dense_state_bytes(100) + 3 * 80 * 100**2
+    True
+    """
+    return dense_state_bytes(n_states) + _LOCUS_BYTES_PER_ENTRY * float(n_values) * float(n_states) ** 2
+
+
+def dense_dof_bytes(n_dof: int, copies: int = 4) -> float:
+    """Memory of ``copies`` dense n_dof x n_dof float64 matrices (M, C, K and a work copy).
+
+    Examples
+    --------
+    >>> from trainss._limits import dense_dof_bytes
+    >>> dense_dof_bytes(10)
+    3200.0
+    """
+    return copies * 8.0 * float(n_dof) ** 2
+
+
+def banded_bytes(n_cars: int, n_frequencies: int = 1) -> float:
+    """Peak memory of sparse assembly and banded solves at ``n_frequencies`` frequencies.
+
+    Examples
+    --------
+    >>> from trainss._limits import banded_bytes, format_size
+    >>> format_size(banded_bytes(10_000_000))
+    '50.6 GB'
+    """
+    return float(n_cars) * (_BANDED_BYTES_PER_CAR + _BANDED_BYTES_PER_CAR_AND_FREQUENCY * float(n_frequencies))
+
+
+def wave_point_bytes(n_points: int) -> float:
+    """Memory of the infinite train's roots, shapes and branches at ``n_points`` wavenumbers.
+
+    Examples
+    --------
+    >>> from trainss._limits import wave_point_bytes
+    >>> wave_point_bytes(1000)
+    2000000.0
+    """
+    return _WAVE_BYTES_PER_POINT * float(n_points)
