@@ -134,7 +134,7 @@ def test_cli_run_errors_are_one_line_and_status_1(monkeypatch, capsys):
     (["modes", "--set", "k0=1"], "unknown parameter"),
     (["modes", "--set", "n_cars=abc"], "n_cars = 'abc' is not an integer"),
     (["bands", "--set", "car_length=1,2"], "car_length has 2 values"),
-    (["loci", "--k", "9", "--speeds", "0:10:5"], "k = 9.0 is out of range"),
+    (["loci", "--k", "9", "--speeds", "0:10:5"], "= 9.0 is out of range"),
     (["response", "--wavelength", "-3"], "wavelength = -3.0 is out of range"),
     (["onset", "--speeds", "0:10:5", "--without", "nose", "--set", "U=-1"], "U = -1"),
 ])

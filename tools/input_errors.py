@@ -16,9 +16,15 @@ def rewrite(path: Path) -> bool:
     text = path.read_text()
     new = re.sub(r"\braise ValueError\(", "raise InputError(", text)
     new = re.sub(r"\braise TypeError\(", "raise InputTypeError(", new)
+    # doctests that show the raised exception
+    new = re.sub(r"^(\s+)ValueError: ", r"\1trainss.errors.InputError: ", new, flags=re.M)
+    new = re.sub(r"^(\s+)TypeError: ", r"\1trainss.errors.InputTypeError: ", new, flags=re.M)
     if new == text:
         return False
     names = [n for n in ("InputError", "InputTypeError") if re.search(rf"raise {n}\(", new)]
+    if not names:
+        path.write_text(new)
+        return True
     depth = len(path.relative_to(ROOT).parts) - 1
     module = "." * (depth + 1) + "errors"
     existing = re.search(rf"^from {re.escape(module)} import (.+)$", new, flags=re.M)

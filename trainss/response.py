@@ -10,6 +10,8 @@
 - `resonance_sweep` and `critical_speeds`: amplitude of one car versus V_E on a
   grid refined at the peaks, and the speeds at which the force's (omega_E, k_E)
   lies on a free-wave branch of the infinite train (Part 2 Section 3.5).
+- `transmission`: the frequency response of every car to a harmonic lateral
+  force on the first, beside the pass and stop bands of `trainss.waves`.
 
 Phases follow q(t) = Re(q_hat exp(i omega_E t)): a car whose phase is smaller
 lags. The force on car j has phase -k* L_j, so car j + 1 lags car j by
@@ -25,21 +27,25 @@ from typing import Any, Iterable
 import control
 import numpy as np
 import scipy.optimize
+from numpy.typing import ArrayLike
 
 from ._arguments import check_instance, check_params
+from ._checks import car_index, force_speeds, one_of, real_points, real_scalar, time_grid
+from ._validity import end_excursion, tunnel_clearance, validity_warning
 from .errors import InputError
-from .forcing import (TravellingForce, _check_car, _check_speeds, entry_times, force_signals,
-                      generalized_forces)
+from .forcing import TravellingForce, entry_times, force_signals, generalized_forces
 from .model import assemble
 from .parameters import TrainParameters
 from .plant import first_order, input_names, plant, state_names
-from .solvers import harmonic_response, integrate
+from .solvers import SINUSOIDAL_METHODS, harmonic_response, integrate, integrate_sinusoidal
+from .waves import dispersion
 
 __all__ = ["SteadyState", "ModeShapes", "ResonanceSweep", "CriticalSpeeds", "steady_state",
            "simulate", "resonance_sweep", "critical_speeds", "paper_time_step",
-           "SIMULATION_METHODS"]
+           "SIMULATION_METHODS", "Transmission", "transmission"]
 
-SIMULATION_METHODS = ("exact", "rk4")
+SIMULATION_METHODS = SINUSOIDAL_METHODS
+"""The integrators of `simulate`: ``"exact"`` and ``"rk4"`` (`trainss.solvers.integrate_sinusoidal`)."""
 
 BANDED_SIMULATION_CARS = 100
 """Above this many cars ``"exact"`` with ``entry="all"`` steps the banded Newmark rule
@@ -120,7 +126,10 @@ class SteadyState:
 
     ``q_hat`` (n_speeds, 2N) holds the complex amplitudes of
     (y_1, alpha_1, ..., y_N, alpha_N) in m and rad, with
-    q(t) = Re(q_hat exp(i omega t)).
+    q(t) = Re(q_hat exp(i omega t)). ``clearance_m`` is the tunnel clearance
+    R* - a (inf in open air); `warning` says when the motion leaves the
+    linear model's range (larger than the clearance, or a yaw beyond
+    `trainss._validity.SMALL_ANGLE_RAD`).
 
     Examples
     --------
@@ -138,6 +147,7 @@ class SteadyState:
     q_hat: np.ndarray
     car_length: np.ndarray
     car_centres: np.ndarray
+    clearance_m: float = math.inf
 
     @property
     def n_cars(self) -> int:
@@ -171,8 +181,14 @@ class SteadyState:
         return np.angle(self.alpha_hat)
 
     @property
-    def frequency_hz(self) -> np.ndarray:
+    def f_hz(self) -> np.ndarray:
+        """Force frequency omega / (2 pi) at each speed, Hz."""
         return self.omega / (2 * np.pi)
+
+    @property
+    def frequency_hz(self) -> np.ndarray:
+        """Alias of `f_hz` (the toolbox's name for frequencies in Hz)."""
+        return self.f_hz
 
     @property
     def phase_lag_cycles(self) -> dict[str, np.ndarray]:
@@ -196,6 +212,49 @@ class SteadyState:
         """Phase of y minus phase of alpha, cycles mod 1, shape (n_speeds, N)."""
         return _wrap_cycles((np.angle(self.y_hat) - np.angle(self.alpha_hat)) / (2 * np.pi))
 
+    def speed_warning(self, index: int) -> str:
+        """The linear-validity warning at one speed ("" within range).
+
+        Parameters
+        ----------
+        index : int
+            Index into ``speeds``.
+
+        Returns
+        -------
+        str
+
+        Examples
+        --------
+        >>> from trainss import TravellingForce, preset, steady_state
+        >>> steady_state(preset("sakuma2008-table2"), TravellingForce(wavelength=30.0)).speed_warning(0)
+        ''
+        """
+        lateral = end_excursion(self.y_hat[index], self.alpha_hat[index], self.car_length / 2)
+        return validity_warning(float(lateral.max()), self.clearance_m,
+                                float(self.alpha_amplitude[index].max()), "steady-state amplitude")
+
+    @property
+    def warning(self) -> str:
+        """Where the response leaves the linear model ("" within range).
+
+        With several speeds: the warning at the speed of the largest motion,
+        and at how many speeds the range is left.
+
+        Examples
+        --------
+        >>> from trainss import TravellingForce, preset, steady_state
+        >>> p = preset("sakuma2008-table3")  # no mechanical damping: the resonance is huge
+        >>> steady_state(p, TravellingForce(wavelength=50.0), [35.35]).warning[:26]
+        'outside the linear model: '
+        """
+        flagged = [i for i in range(len(self.speeds)) if self.speed_warning(i)]
+        if not flagged:
+            return ""
+        lateral = end_excursion(self.y_hat, self.alpha_hat, self.car_length / 2).max(axis=1)
+        worst = self.speed_warning(max(flagged, key=lambda i: lateral[i]))
+        return worst if len(self.speeds) == 1 else f"{worst} (at {len(flagged)} of {len(self.speeds)} speeds)"
+
     def snapshots(self, fractions: Iterable[float], index: int = 0) -> ModeShapes:
         """Real displacements at t = fraction * period (speed ``index``).
 
@@ -206,9 +265,7 @@ class SteadyState:
         >>> ss.snapshots([0, 0.25, 0.5]).y.shape
         (3, 5)
         """
-        fractions = np.atleast_1d(np.asarray(fractions, dtype=float))
-        if not np.all(np.isfinite(fractions)):
-            raise InputError(f"fractions = {fractions!r} must be finite")
+        fractions = real_points("fractions", fractions)
         if not -len(self.speeds) <= index < len(self.speeds):
             raise InputError(f"index = {index!r} is out of range; allowed range 0..{len(self.speeds) - 1}")
         rotation = np.exp(2j * np.pi * fractions)[:, None]
@@ -224,7 +281,8 @@ class SteadyState:
                  "alpha_phase_rad": float(self.alpha_phase[i, j])} for j in range(self.n_cars)]
         return {"speed_mps": float(self.speeds[i]), "frequency_hz": float(self.frequency_hz[i]),
                 "wavelength_m": float(self.wavelength), "cars": cars, "phase_lag_cycles": lags,
-                "expected_phase_lag_cycles": self.expected_phase_lag_cycles}
+                "expected_phase_lag_cycles": self.expected_phase_lag_cycles,
+                "warning": self.speed_warning(i) or None}
 
     def to_dict(self) -> dict:
         """JSON-ready dict of the amplitudes, phases and lags.
@@ -241,7 +299,7 @@ class SteadyState:
         """
         if len(self.speeds) == 1:
             return self._one(0)
-        return {"wavelength_m": float(self.wavelength),
+        return {"wavelength_m": float(self.wavelength), "warning": self.warning or None,
                 "speeds": [self._one(i) for i in range(len(self.speeds))]}
 
     def to_xarray(self):
@@ -313,12 +371,13 @@ def steady_state(params: TrainParameters, force: TravellingForce, speeds: Any = 
     check_params(params)
     check_instance("force", force, TravellingForce, "give a trainss.TravellingForce(wavelength=...)")
     force = force.resolve(params)
-    speeds = np.array([force.speed]) if speeds is None else _check_speeds(speeds)
+    speeds = np.array([force.speed]) if speeds is None else force_speeds("speeds", speeds)
     omega = 2 * np.pi * speeds / force.wavelength
     q_hat = harmonic_response(assemble(params, without=without, sparse=True), omega,
                               generalized_forces(params, force))
     return SteadyState(speeds=speeds, omega=omega, wavelength=force.wavelength, q_hat=q_hat,
-                       car_length=params.per_car("car_length"), car_centres=params.car_centres())
+                       car_length=params.per_car("car_length"), car_centres=params.car_centres(),
+                       clearance_m=tunnel_clearance(params))
 
 
 def paper_time_step(params: TrainParameters, k0: float | None = None) -> float:
@@ -334,93 +393,6 @@ def paper_time_step(params: TrainParameters, k0: float | None = None) -> float:
     """
     check_params(params)
     return PAPER_DIMENSIONLESS_STEP / params.dimensionless(k0=k0).time_scale
-
-
-def _check_timepts(timepts: Any, uniform: bool) -> np.ndarray:
-    timepts = np.atleast_1d(np.asarray(timepts, dtype=float))
-    if timepts.ndim != 1 or timepts.size < 2:
-        raise InputError(f"timepts must be a 1-D array of at least 2 times in s; got shape {timepts.shape}")
-    if not np.all(np.isfinite(timepts)) or timepts[0] < 0:
-        raise InputError(f"timepts must be finite and >= 0 s (the force starts at t = 0); "
-                         f"got timepts[0] = {timepts[0]!r}")
-    steps = np.diff(timepts)
-    if np.any(steps <= 0):
-        raise InputError("timepts must be strictly increasing")
-    if uniform and not np.allclose(steps, steps[0], rtol=1e-9, atol=0):
-        raise InputError("timepts must be equally spaced for method='exact' (control.forced_response)")
-    return timepts
-
-
-def _step_schedule(timepts: np.ndarray, dt: float,
-                   breaks: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """RK4 steps (start, size), each <= dt, landing on every output time and break.
-
-    The third array gives, for each step, the output index its end lands on (-1: none).
-    """
-    inner = breaks[(breaks > 0) & (breaks < timepts[-1])]
-    edges = np.unique(np.concatenate([[0.0], timepts, inner]))
-    spans = np.diff(edges)
-    counts = np.maximum(1, np.ceil(spans / dt - 1e-9).astype(int))
-    sizes = np.repeat(spans / counts, counts)
-    first = np.cumsum(counts) - counts
-    within = np.arange(counts.sum()) - np.repeat(first, counts)
-    starts = np.repeat(edges[:-1], counts) + within * sizes
-    output = np.searchsorted(timepts, edges[1:])
-    is_output = (output < timepts.size) & (timepts[np.minimum(output, timepts.size - 1)] == edges[1:])
-    lands = np.full(starts.size, -1)
-    lands[(first + counts - 1)[is_output]] = output[is_output]
-    return starts, sizes, lands
-
-
-def _integrate(A: np.ndarray, B: np.ndarray, phasors: np.ndarray, omega: np.ndarray,
-               starts: np.ndarray, timepts: np.ndarray, method: str, dt: float | None) -> np.ndarray:
-    """States x = (q, q') from rest for inputs gate_j(t) Re(f_hat_j exp(i omega t)).
-
-    ``starts`` holds each input's start time. Returns (n_omega, n_states, n_t).
-    This is the one time integrator of the toolbox.
-    """
-    n = A.shape[0]
-    out = np.zeros((omega.size, n, timepts.size))
-    if method == "rk4":
-        P = B * phasors[None, :]  # column i: B e_i f_hat_i
-        step_starts, sizes, lands = _step_schedule(timepts, dt, np.unique(starts))
-
-        def rate(x_now, t, drive):
-            return x_now @ A.T + (drive[None, :] * np.exp(1j * omega * t)[:, None]).real
-
-        x = np.zeros((omega.size, n))
-        for t, h, land in zip(step_starts, sizes, lands):
-            drive = P @ (starts <= t + 0.5 * h)  # steps never straddle a switch-on time
-            k1 = rate(x, t, drive)
-            k2 = rate(x + 0.5 * h * k1, t + 0.5 * h, drive)
-            k3 = rate(x + 0.5 * h * k2, t + 0.5 * h, drive)
-            k4 = rate(x + h * k3, t + h, drive)
-            x = x + (h / 6) * (k1 + 2 * k2 + 2 * k3 + k4)
-            if land >= 0:
-                out[:, :, land] = x
-        return out
-    # exact: the plant driven by a sinusoid generator w = (cos omega t, sin omega t) is an
-    # autonomous linear system, which control.forced_response integrates by its matrix exponential
-    for group_start in np.unique(starts):
-        columns = starts == group_start
-        shown = timepts >= group_start
-        if not np.any(shown):
-            continue
-        times = timepts[shown]
-        Bf = B[:, columns] @ np.stack([phasors[columns].real, -phasors[columns].imag], axis=1)
-        for i, w in enumerate(omega):
-            A_aug = np.block([[A, Bf], [np.zeros((2, n)), np.array([[0.0, -w], [w, 0.0]])]])
-            sys = control.ss(A_aug, np.zeros((n + 2, 1)), np.eye(n + 2), np.zeros((n + 2, 1)))
-            x0 = np.concatenate([np.zeros(n), [math.cos(w * group_start), math.sin(w * group_start)]])
-            if times[0] > group_start:
-                x0 = control.forced_response(sys, [group_start, times[0]], 0.0,
-                                             initial_state=x0).states[:, -1]
-            if times.size == 1:
-                states = x0[:, None]
-            else:
-                states = control.forced_response(sys, times, 0.0, initial_state=x0).states
-            out[i, :, shown] += states[:n].T
-    return out
 
 
 def _banded_states(params: TrainParameters, force: TravellingForce, timepts: np.ndarray,
@@ -502,14 +474,10 @@ def simulate(params: TrainParameters, force: TravellingForce, timepts: Any, meth
     """
     check_params(params)
     check_instance("force", force, TravellingForce, "give a trainss.TravellingForce(wavelength=...)")
-    if method not in SIMULATION_METHODS:
-        raise InputError(f"method = {method!r} is not valid; choose from {SIMULATION_METHODS}")
-    timepts = _check_timepts(timepts, uniform=method == "exact")
+    one_of("method", method, SIMULATION_METHODS)
+    timepts = time_grid("timepts", timepts, equally_spaced=method == "exact")
     if dt is not None:
-        if isinstance(dt, bool) or not isinstance(dt, (int, float, np.floating)) \
-                or not (math.isfinite(dt) and dt > 0):
-            raise InputError(f"dt = {dt!r} is out of range; allowed range (0, inf) s")
-        dt = float(dt)
+        dt = real_scalar("dt", dt, low=0.0, low_open=True, unit="s")
     elif method == "rk4":
         dt = paper_time_step(params, k0)
     force = force.resolve(params)
@@ -518,8 +486,8 @@ def simulate(params: TrainParameters, force: TravellingForce, timepts: Any, meth
         states = _banded_states(params, force, timepts, dt or paper_time_step(params, k0), without)
     else:
         sys = plant(params, without=without)
-        states = _integrate(np.asarray(sys.A), np.asarray(sys.B), generalized_forces(params, force),
-                            np.array([force.omega]), starts, timepts, method, dt)[0]
+        states = integrate_sinusoidal(sys.A, sys.B, generalized_forces(params, force), [force.omega], timepts,
+                                      starts=starts, method=method, dt=dt)[0]
     n = params.n_cars
     names = state_names(n)
     return control.TimeResponseData(
@@ -536,7 +504,8 @@ class CriticalSpeeds:
     ``wavenumber`` is k_E = 2 pi l_car / lambda_E folded into (-pi, pi] (the
     aliasing of a sampled wave); ``speeds`` (n_wavelengths, n_branches) holds
     V_E = lambda_E Re(omega_n(k_E)) / 2 pi for every branch with
-    Re(omega_n) > 0, ascending, NaN-padded; ``frequency_hz`` the same branches' f.
+    Re(omega_n) > 0, ascending, NaN-padded; ``f_hz`` the same branches' f
+    (``frequency_hz`` is an alias).
 
     Examples
     --------
@@ -549,7 +518,12 @@ class CriticalSpeeds:
     wavelengths: np.ndarray
     wavenumber: np.ndarray
     speeds: np.ndarray
-    frequency_hz: np.ndarray
+    f_hz: np.ndarray
+
+    @property
+    def frequency_hz(self) -> np.ndarray:
+        """Alias of `f_hz`, Hz."""
+        return self.f_hz
 
     def within(self, lo: float, hi: float, index: int = 0) -> np.ndarray:
         """Critical speeds of wavelength ``index`` in [lo, hi], m/s.
@@ -596,14 +570,10 @@ def critical_speeds(params: TrainParameters, wavelengths: Any, *,
     [35.57, 75.43]
     """
     check_params(params)
-    from .waves import dispersion
-
     if not params.is_uniform:
         raise InputError("critical_speeds needs identical cars and joints (a periodic train); "
                          "per-car or per-joint tuples were given")
-    wavelengths = np.atleast_1d(np.asarray(wavelengths, dtype=float))
-    if wavelengths.ndim != 1 or np.any(~np.isfinite(wavelengths) | (wavelengths <= 0)):
-        raise InputError(f"wavelengths = {wavelengths!r} out of range; allowed range (0, inf) m")
+    wavelengths = real_points("wavelengths", wavelengths, low=0.0, low_open=True, unit="m")
     car_length = float(params.per_car("car_length")[0])
     k = np.angle(np.exp(2j * np.pi * car_length / wavelengths))
     kwargs = {"without": without} if without else {}
@@ -614,7 +584,7 @@ def critical_speeds(params: TrainParameters, wavelengths: Any, *,
     real = real[:, keep]
     return CriticalSpeeds(wavelengths=wavelengths, wavenumber=k,
                           speeds=real * wavelengths[:, None] / (2 * np.pi),
-                          frequency_hz=real / (2 * np.pi))
+                          f_hz=real / (2 * np.pi))
 
 
 @dataclass(frozen=True)
@@ -626,6 +596,8 @@ class ResonanceSweep:
     ``peak_speeds`` / ``peak_amplitudes`` are the refined local maxima, largest
     first. ``transient_speeds`` / ``transient_maximum`` hold max_t |y_car(t)|
     over a simulated window (Part 2 Fig. 18) when one was asked for.
+    ``clearance_m`` is the tunnel clearance R* - a; `warning` says when an
+    amplitude exceeds it (outside the linear model).
 
     Examples
     --------
@@ -646,6 +618,26 @@ class ResonanceSweep:
     critical_speeds: np.ndarray
     transient_speeds: np.ndarray = field(default_factory=lambda: np.zeros(0))
     transient_maximum: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    clearance_m: float = math.inf
+
+    @property
+    def warning(self) -> str:
+        """Where the amplitude leaves the linear model ("" within range).
+
+        Examples
+        --------
+        >>> from trainss import TravellingForce, preset, resonance_sweep
+        >>> p = preset("sakuma2008-table3")
+        >>> resonance_sweep(p, TravellingForce(wavelength=50.0), [20.0, 25.0], refine=False).warning
+        ''
+        >>> resonance_sweep(p, TravellingForce(wavelength=50.0), [34.0, 36.0]).warning[:26]
+        'outside the linear model: '
+        """
+        largest = np.concatenate([self.amplitude, self.transient_maximum])
+        largest = largest[np.isfinite(largest)]
+        if not largest.size:
+            return ""
+        return validity_warning(float(largest.max()), self.clearance_m, what=f"car {self.car} amplitude")
 
     @property
     def peak_speed(self) -> float:
@@ -672,7 +664,8 @@ class ResonanceSweep:
                 "peak_speed_mps": self.peak_speed, "peak_amplitude_m": self.peak_amplitude,
                 "peaks": [[float(v), float(a)] for v, a in zip(self.peak_speeds, self.peak_amplitudes)],
                 "critical_speeds_mps": self.critical_speeds.tolist(),
-                "curve": np.column_stack([self.speeds, self.amplitude]).tolist()}
+                "curve": np.column_stack([self.speeds, self.amplitude]).tolist(),
+                "warning": self.warning or None}
         if self.transient_speeds.size:
             data["transient_maximum"] = np.column_stack(
                 [self.transient_speeds, self.transient_maximum]).tolist()
@@ -764,10 +757,9 @@ def resonance_sweep(params: TrainParameters, force: TravellingForce, speeds: Any
     """
     check_params(params)
     check_instance("force", force, TravellingForce, "give a trainss.TravellingForce(wavelength=...)")
-    speeds = _check_speeds(speeds)
-    _check_car(params, car)
-    if method not in SIMULATION_METHODS:
-        raise InputError(f"method = {method!r} is not valid; choose from {SIMULATION_METHODS}")
+    speeds = force_speeds("speeds", speeds)
+    car = car_index("car", car, params.n_cars)
+    one_of("method", method, SIMULATION_METHODS)
     force = force.resolve(params)
     lo, hi = float(speeds.min()), float(speeds.max())
     # the free-wave prediction exists for a periodic train only
@@ -808,13 +800,138 @@ def resonance_sweep(params: TrainParameters, force: TravellingForce, speeds: Any
     transient_max = np.zeros(0)
     transient_speeds = np.zeros(0)
     if timepts is not None:
-        timepts = _check_timepts(timepts, uniform=method == "exact")
+        timepts = time_grid("timepts", timepts, equally_spaced=method == "exact")
         A, B = first_order(mats)
         dt = paper_time_step(params) if method == "rk4" else None
-        states = _integrate(A, B, phasors, 2 * np.pi * speeds / force.wavelength,
-                            np.zeros(phasors.size), timepts, method, dt)
+        states = integrate_sinusoidal(A, B, phasors, 2 * np.pi * speeds / force.wavelength, timepts,
+                                      method=method, dt=dt)
         transient_speeds = speeds
         transient_max = np.abs(states[:, index, :]).max(axis=1)
     return ResonanceSweep(car=car, wavelength=force.wavelength, speeds=grid, amplitude=amp,
                           peak_speeds=peak_v, peak_amplitudes=peak_a, critical_speeds=critical,
-                          transient_speeds=transient_speeds, transient_maximum=transient_max)
+                          transient_speeds=transient_speeds, transient_maximum=transient_max,
+                          clearance_m=tunnel_clearance(params))
+
+
+# ---- transmission along the train ----------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class Transmission:
+    """Harmonic response of every car to a lateral force on the first.
+
+    Attributes
+    ----------
+    omega : ndarray, shape (n_omega,)
+        Angular frequencies, rad/s.
+    response : ndarray, shape (n_omega, 2 N), complex
+        q_hat = (y_1, alpha_1, ..., y_N, alpha_N) per newton of Fy[1]
+        (m/N and rad/N).
+    car_length : float
+        l_car, m.
+
+    Examples
+    --------
+    >>> from trainss import preset, transmission
+    >>> t = transmission(preset("sakuma2008-table1-vacuum", n_cars=20, c_f=1e3, c_b=1e3), [4.4, 5.0])
+    >>> bool(t.gain[0] > 1e3 * t.gain[1])  # 0.70 Hz is in Mode 1's band, 0.80 Hz is not
+    True
+    """
+
+    omega: np.ndarray
+    response: np.ndarray
+    car_length: float
+
+    @property
+    def n_cars(self) -> int:
+        """Number of cars N."""
+        return self.response.shape[1] // 2
+
+    @property
+    def f_hz(self) -> np.ndarray:
+        """omega/(2 pi), Hz."""
+        return self.omega / (2 * math.pi)
+
+    @property
+    def gain(self) -> np.ndarray:
+        """|y_N / Fy_1|, m/N: the last car's lateral response."""
+        return np.abs(self.response[:, -2])
+
+    @property
+    def phase(self) -> np.ndarray:
+        """Phase of y_N / Fy_1, rad (unwrapped along omega)."""
+        return np.unwrap(np.angle(self.response[:, -2]))
+
+    @property
+    def car_amplitude(self) -> np.ndarray:
+        """sqrt(|y_j|^2 + (l* |alpha_j|)^2) per car, m/N, shape (n_omega, N)."""
+        y, alpha = self.response[:, 0::2], self.response[:, 1::2]
+        return np.sqrt(np.abs(y) ** 2 + (0.5 * self.car_length * np.abs(alpha)) ** 2)
+
+    def decay_db_per_car(self, first: int, last: int) -> np.ndarray:
+        """Mean decay of `car_amplitude` between two cars, dB per car.
+
+        ``first`` and ``last`` are 1-based car numbers, first < last.
+
+        Examples
+        --------
+        >>> from trainss import preset, transmission
+        >>> t = transmission(preset("sakuma2008-table1-vacuum", n_cars=30), [5.0])
+        >>> t.decay_db_per_car(5, 15).round(2)  # wavenumbers() gives 14.48 dB/car
+        array([14.48])
+        """
+        first, last = car_index("first", first, self.n_cars), car_index("last", last, self.n_cars)
+        if first >= last:
+            raise InputError(f"cars ({first}, {last}) must satisfy first < last")
+        amp = self.car_amplitude
+        return 20 * np.log10(amp[:, first - 1] / amp[:, last - 1]) / (last - first)
+
+    def plot(self, **kwargs: Any):
+        """Bode-style plot of y_N/Fy_1 (`plots.plot_transmission`).
+
+        Examples
+        --------
+        >>> import matplotlib
+        >>> matplotlib.use("Agg")
+        >>> from trainss import preset, transmission
+        >>> fig = transmission(preset("sakuma2008-table1-vacuum", n_cars=3), [4.0, 5.0]).plot()
+        >>> len(fig.axes)
+        2
+        """
+        from .plots import plot_transmission
+
+        return plot_transmission(self, **kwargs)
+
+
+def transmission(params: TrainParameters, omega: ArrayLike, *, without: Iterable[str] | str = ()) -> Transmission:
+    """Response of a finite train to a harmonic force on car 1.
+
+    Solved through `trainss.solvers.harmonic_response`. Inside the pass bands
+    of `trainss.waves.bands` the waves reach the last car; in the stop bands the response
+    decays along the train at the rate of `trainss.waves.wavenumbers`.
+
+    Parameters
+    ----------
+    params : TrainParameters
+        The finite train (``n_cars`` cars).
+    omega : array_like
+        Angular frequencies, rad/s.
+    without : str or iterable of str
+        Term groups to switch off (`trainss.model`).
+
+    Returns
+    -------
+    Transmission
+
+    Examples
+    --------
+    >>> from trainss import preset, transmission
+    >>> t = transmission(preset("sakuma2008-table1-vacuum", n_cars=5), [0.0])
+    >>> t.response.shape
+    (1, 10)
+    """
+    check_params(params)
+    omega = real_points("omega", omega, unit="rad/s")
+    mats = assemble(params, without=without, sparse=True)
+    force = np.zeros(2 * params.n_cars)
+    force[0] = 1.0
+    response = harmonic_response(mats, omega, force)
+    return Transmission(omega=omega, response=np.asarray(response), car_length=float(params.per_car("car_length")[0]))

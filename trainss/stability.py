@@ -12,7 +12,7 @@ Price (2008) studies.
 All eigenvalues are those of the first-order system x' = A x in SI units
 (1/s): A(U) comes from the exact speed polynomial of `trainss.speed_model`
 (or `trainss.plant.first_order` for other parameters); the one eigen-solve is
-`_eigensystem`.
+`eigensystem`.
 """
 
 from __future__ import annotations
@@ -26,6 +26,7 @@ import scipy.linalg
 import scipy.optimize
 
 from ._arguments import check_params
+from ._checks import monotonic_grid, parameter_field, speed_scan
 from ._limits import locus_bytes, require_memory
 from .errors import InputError, InputTypeError
 from .model import TERM_GROUPS, SpeedModel, TrainMatrices, assemble, resolve_terms, speed_model
@@ -46,11 +47,33 @@ _BISECTION_ATOL = 1e-9  # m/s, for onsets at (nearly) zero speed
 
 
 # ---- the one eigen-solve ----------------------------------------------------------------
-def _eigensystem(A: np.ndarray, vectors: bool = False):
-    """Eigenvalues (and right eigenvectors, columns) of the state matrix ``A``.
+def eigensystem(A: np.ndarray, vectors: bool = False):
+    """Eigenvalues (and right eigenvectors) of a state matrix ``A``.
 
-    Every eigenvalue of this module comes from here, so that a faster path for
-    long trains (sparse shift-invert near the imaginary axis) lives in one place.
+    Every eigenvalue of this module and of `trainss.sweep` comes from here, so
+    that a faster path for long trains (sparse shift-invert near the imaginary
+    axis) lives in one place. An internal API shared with `trainss.sweep`
+    (not in ``__all__``).
+
+    Parameters
+    ----------
+    A : ndarray, shape (n, n)
+        State matrix of x' = A x, 1/s.
+    vectors : bool
+        Also return the right eigenvectors.
+
+    Returns
+    -------
+    eigenvalues : ndarray, shape (n,), complex
+    vectors : ndarray, shape (n, n), complex
+        Right eigenvectors as columns; only when ``vectors`` is true.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from trainss.stability import eigensystem
+    >>> np.sort_complex(eigensystem(np.array([[0.0, 1.0], [-4.0, 0.0]])))
+    array([0.-2.j, 0.+2.j])
     """
     if vectors:
         return scipy.linalg.eig(A, check_finite=False)
@@ -61,12 +84,33 @@ def _instability_threshold(eigs: np.ndarray) -> float:
     return _UNSTABLE_TOL * max(1.0, float(np.max(np.abs(eigs), initial=0.0)))
 
 
-def _unstable_count(eigs: np.ndarray) -> int:
+def unstable_count(eigs: np.ndarray) -> int:
+    """Number of eigenvalues with Re(s) above the instability threshold.
+
+    The threshold is 1e-11 max(1, max|s|) (1/s), far above the eigen-solve's
+    round-off. An internal API shared with `trainss.sweep` (not in ``__all__``).
+
+    Parameters
+    ----------
+    eigs : ndarray, complex
+        Eigenvalues s, 1/s.
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from trainss.stability import unstable_count
+    >>> unstable_count(np.array([-1.0 + 2j, 1e-14 + 3j, 0.5 + 0j]))
+    1
+    """
     return int(np.count_nonzero(eigs.real > _instability_threshold(eigs)))
 
 
 def _unstable_count_at(family: SpeedModel, U: float) -> int:
-    return _unstable_count(_eigensystem(family.state_matrix(U)))
+    return unstable_count(eigensystem(family.state_matrix(U)))
 
 
 # ---- modes at one operating point -------------------------------------------------------
@@ -142,7 +186,7 @@ def modes(params: TrainParameters, *, without: Iterable[str] | str = ()) -> Mode
     """
     check_params(params)
     A, _ = first_order(assemble(params, without=without))
-    return Modes(eigenvalues=_pair_representatives(_eigensystem(A)))
+    return Modes(eigenvalues=_pair_representatives(eigensystem(A)))
 
 
 # ---- loci versus a parameter ------------------------------------------------------------
@@ -190,7 +234,7 @@ class EigenLoci(_EigenvalueViews):
     @property
     def stable(self) -> np.ndarray:
         """True where no eigenvalue has a positive real part (round-off aside)."""
-        return np.array([_unstable_count(e) == 0 for e in self.eigenvalues])
+        return np.array([unstable_count(e) == 0 for e in self.eigenvalues])
 
     def plot(self, **kwargs: Any):
         """Re(s) and Im(s) versus the parameter, stable regions shaded.
@@ -225,6 +269,34 @@ class EigenLoci(_EigenvalueViews):
         from .plots import plot_root_locus
 
         return plot_root_locus(self, **kwargs)
+
+    def to_pole_zero_data(self):
+        """The loci as a `control.PoleZeroData` for pole-zero plots.
+
+        ``gains`` are the parameter's values (SI) and ``loci`` the tracked
+        eigenvalues (n_values, 4N), one column per mode (``sort_loci=False``:
+        python-control keeps the columns); ``poles`` are the eigenvalues at the
+        first value, where the loci start (as python-control's root locus marks
+        the open-loop poles).
+
+        Returns
+        -------
+        control.PoleZeroData
+
+        Examples
+        --------
+        >>> from trainss import eigen_loci, preset
+        >>> data = eigen_loci(preset("sakuma2008-table2", n_cars=1), parameter="c_f",
+        ...                   values=[0.0, 5e4, 1e5]).to_pole_zero_data()
+        >>> data.loci.shape, data.sysname
+        ((3, 4), 'c_f = 0 .. 100000 N s/m')
+        """
+        import control
+
+        return control.PoleZeroData(poles=self.eigenvalues[0], zeros=np.array([], dtype=complex),
+                                    gains=self.values, loci=self.eigenvalues, sort_loci=False,
+                                    sysname=f"{self.parameter} = {self.values[0]:g} .. {self.values[-1]:g} "
+                                            f"{self.unit}")
 
     def to_xarray(self):
         """The loci as an `xarray.Dataset` (real and imaginary apart).
@@ -275,11 +347,33 @@ def _mac_vectors(vecs: np.ndarray, eigs: np.ndarray) -> np.ndarray:
     return scaled / np.linalg.norm(scaled, axis=0)
 
 
+def _settle_exceptional_pairs(before: np.ndarray, after: np.ndarray, vectors: np.ndarray) -> None:
+    """Label a complex pair that reaches (or leaves) the real axis by one convention, in place.
+
+    Where a conjugate pair meets on the real axis and splits into two real
+    eigenvalues, both real roots leave one point with one eigenvector, so no
+    similarity tells the pair's members apart: by conjugate symmetry the MAC and
+    the distances of the two assignments are equal, and round-off would choose.
+    The convention: the member with Im s > 0 is the larger real eigenvalue on the
+    other side. (Eigenvalues of a real matrix are exactly real or exactly
+    conjugate, so the tests below are exact.)
+    """
+    for complex_side, real_side in ((before, after), (after, before)):
+        for upper in np.flatnonzero(complex_side.imag > 0):
+            lower = np.flatnonzero(complex_side == complex_side[upper].conjugate())
+            if lower.size != 1 or real_side[upper].imag != 0 or real_side[lower[0]].imag != 0:
+                continue
+            if real_side[upper].real < real_side[lower[0]].real:
+                pair = [upper, lower[0]]
+                after[pair], vectors[:, pair] = after[pair[::-1]], vectors[:, pair[::-1]]
+
+
 def _track(eigs: list[np.ndarray], vecs: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     """Order eigenvalues along the sequence so that each column is one mode.
 
     Consecutive steps are matched by an optimal assignment on
-    (1 - MAC) + (distance to the linearly predicted eigenvalue)/(spectral size).
+    (1 - MAC) + (distance to the linearly predicted eigenvalue)/(spectral size);
+    a complex pair reaching the real axis follows `_settle_exceptional_pairs`.
     """
     count = len(eigs)
     out_e = np.empty((count, eigs[0].size), dtype=complex)
@@ -296,34 +390,8 @@ def _track(eigs: list[np.ndarray], vecs: list[np.ndarray]) -> tuple[np.ndarray, 
         rows, cols = scipy.optimize.linear_sum_assignment((1.0 - mac) + distance)
         order = cols[np.argsort(rows)]
         out_e[i], out_v[i] = eigs[i][order], vecs[i][:, order]
+        _settle_exceptional_pairs(out_e[i - 1], out_e[i], out_v[i])
     return out_e, out_v
-
-
-def _check_values(name: str, values: Any, *, integer: bool = False) -> np.ndarray:
-    try:
-        array = np.asarray(values, dtype=float)
-    except (TypeError, ValueError):
-        raise InputTypeError(f"{name} = {values!r} is not a sequence of numbers") from None
-    if array.ndim == 0:
-        array = array[None]
-    if array.ndim != 1 or array.size == 0:
-        raise InputError(f"{name} = {values!r} must be a non-empty 1-D sequence of numbers")
-    if not np.all(np.isfinite(array)):
-        raise InputError(f"{name} = {values!r} contains non-finite values; allowed: finite numbers")
-    steps = np.diff(array)
-    if array.size > 1 and not (np.all(steps > 0) or np.all(steps < 0)):
-        raise InputError(f"{name} = {values!r} is not strictly monotonic; give strictly increasing "
-                         "or strictly decreasing values")
-    if integer and not np.all(array == np.round(array)):
-        raise InputError(f"{name} = {values!r} must be integers")
-    return array
-
-
-def _field_name(params: TrainParameters, parameter: str) -> str:
-    if parameter not in params.field_names():
-        raise InputError(f"parameter = {parameter!r} is not a TrainParameters field; valid fields: "
-                         f"{', '.join(params.field_names())}")
-    return parameter
 
 
 def eigen_loci(params: TrainParameters, speeds: Any = None, *, parameter: str = "U",
@@ -357,7 +425,7 @@ def eigen_loci(params: TrainParameters, speeds: Any = None, *, parameter: str = 
     [0.238, 0.595, 0.952]
     """
     check_params(params)
-    _field_name(params, parameter)
+    parameter_field("parameter", parameter, params.field_names())
     if parameter == "n_cars":
         raise InputError("parameter = 'n_cars' changes the number of modes; compute one locus per N")
     if speeds is not None and values is not None:
@@ -367,7 +435,7 @@ def eigen_loci(params: TrainParameters, speeds: Any = None, *, parameter: str = 
     given = speeds if speeds is not None else values
     if given is None:
         raise InputError(f"give the values of {parameter!r} (speeds= or values=)")
-    grid = _check_values(parameter if speeds is None else "speeds", given)
+    grid = monotonic_grid(parameter if speeds is None else "speeds", given)
     resolve_terms(without)
     require_memory(f"eigenvalue loci of a {params.n_cars}-car train at {grid.size} values",
                    locus_bytes(4 * params.n_cars, grid.size))
@@ -378,7 +446,7 @@ def eigen_loci(params: TrainParameters, speeds: Any = None, *, parameter: str = 
         matrices = [family.state_matrix(v) for v in grid]
     else:
         matrices = [first_order(assemble(p, without=without))[0] for p in points]
-    solved = [_eigensystem(A, vectors=True) for A in matrices]
+    solved = [eigensystem(A, vectors=True) for A in matrices]
     eigs, vecs = _track([s[0] for s in solved], [s[1] for s in solved])
     ndof = 2 * params.n_cars
     half = params.per_car("car_length") / 2
@@ -454,15 +522,6 @@ def _bisect(family: SpeedModel, lo: float, hi: float, count_lo: int) -> tuple[fl
     return lo, hi
 
 
-def _speed_grid(speed_range: Any) -> np.ndarray:
-    speeds = _check_values("speed_range", speed_range)
-    if speeds.size < 2:
-        raise InputError(f"speed_range = {speed_range!r} needs at least two speeds")
-    if np.any(speeds < 0):
-        raise InputError(f"speed_range = {speed_range!r} has negative speeds; allowed range [0, inf) m/s")
-    return np.sort(speeds)
-
-
 def _scan(family: SpeedModel, speeds: np.ndarray, first_only: bool,
           counts: np.ndarray | None = None) -> list[tuple[float, float]]:
     """(speed just past, bracket centre) of each loss of stability on the grid."""
@@ -484,7 +543,7 @@ def _scan(family: SpeedModel, speeds: np.ndarray, first_only: bool,
 
 def _critical_eigen(family: SpeedModel, U: float) -> tuple[complex, np.ndarray]:
     """The eigenvalue that has just crossed (smallest positive real part) and its vector."""
-    eigs, vecs = _eigensystem(family.state_matrix(U), vectors=True)
+    eigs, vecs = eigensystem(family.state_matrix(U), vectors=True)
     threshold = _instability_threshold(eigs)
     unstable = np.flatnonzero(eigs.real > threshold)
     newest = unstable[np.argmin(eigs.real[unstable])]
@@ -576,17 +635,46 @@ def onsets(params: TrainParameters, speed_range: Any, *,
     [('flutter', 223.9, 0.726), ('flutter', 223.9, 0.735), ('flutter', 241.5, 0.708)]
     """
     check_params(params)
-    speeds = _speed_grid(speed_range)
+    speeds = speed_scan("speed_range", speed_range)
     resolve_terms(without)
     family = speed_model(params, without=without)
     return tuple(_onset_at(family, past, centre) for past, centre in _scan(family, speeds, False))
 
 
-def _first_onset(family: SpeedModel, speeds: np.ndarray,
-                 counts: np.ndarray | None = None) -> tuple[float, str, float]:
-    """(critical speed, type, f_hz) of the first onset on a sorted grid; NaN/"none" if stable.
+def first_onset(family: SpeedModel, speeds: np.ndarray,
+                counts: np.ndarray | None = None) -> tuple[float, str, float]:
+    """The first loss of stability on an ascending speed grid.
 
-    A train already unstable at the first speed gives that speed and type "unstable".
+    A train already unstable at the first speed gives that speed and type
+    ``"unstable"``; a train stable on the whole grid gives (NaN, ``"none"``,
+    NaN). An internal API shared with `trainss.sweep` (not in ``__all__``).
+
+    Parameters
+    ----------
+    family : SpeedModel
+        The train's speed polynomial (`trainss.speed_model`).
+    speeds : ndarray
+        Ascending speeds, m/s (as `trainss._checks.speed_scan` returns them).
+    counts : ndarray of int, optional
+        `unstable_count` at every speed, when already known.
+
+    Returns
+    -------
+    critical_speed : float
+        m/s, bisected to 1e-6 relative.
+    type : str
+        ``"flutter"``, ``"divergence"``, ``"unstable"`` or ``"none"``.
+    f_hz : float
+        Frequency of the critical mode, Hz (0 for divergence).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from trainss import preset, speed_model
+    >>> from trainss.stability import first_onset
+    >>> U, kind, f = first_onset(speed_model(preset("sakuma2008-table1-air")), np.arange(0.0, 300.0, 10.0))
+    >>> round(U, 1), kind, round(f, 3)
+    (223.9, 'flutter', 0.726)
     """
     if counts is None:
         counts = np.array([_unstable_count_at(family, U) for U in speeds])

@@ -40,11 +40,12 @@ import numpy as np
 from ._arguments import check_params
 from ._checkpoints import (Checkpoints, OutputLock, fingerprint_of, pid_alive, remove_stale_temporaries,
                            temporary_path)
+from ._checks import monotonic_grid, parameter_field, positive_int, speed_scan
 from ._limits import dense_state_bytes, require_memory
 from .errors import InputError, InputTypeError, RunError
 from .model import resolve_terms, speed_model
 from .parameters import TrainParameters
-from .stability import _check_values, _eigensystem, _first_onset, _speed_grid, _unstable_count
+from .stability import eigensystem, first_onset, unstable_count
 
 __all__ = ["stability_map", "ONSET_CODES", "DEFAULT_SPEEDS"]
 
@@ -68,10 +69,8 @@ def _check_sweep(params: TrainParameters, sweep: Mapping[str, Any]) -> dict[str,
         raise InputError(f"sweep = {sweep!r} must map one to three TrainParameters fields to values")
     axes: dict[str, np.ndarray] = {}
     for name, values in sweep.items():
-        if name not in params.field_names():
-            raise InputError(f"sweep field {name!r} is not a TrainParameters field; valid fields: "
-                             f"{', '.join(params.field_names())}")
-        array = _check_values(f"sweep[{name!r}]", values, integer=name == "n_cars")
+        parameter_field("sweep field", name, params.field_names())
+        array = monotonic_grid(f"sweep[{name!r}]", values, integer=name == "n_cars")
         axes[name] = array.astype(np.int32) if name == "n_cars" else array
     return axes
 
@@ -135,11 +134,11 @@ def _column_result(params: TrainParameters, U_values: np.ndarray | None, speeds:
     eigs = np.full((at.size, n_modes), np.nan + 1j * np.nan)
     counts = np.empty(at.size, dtype=int)
     for i, U in enumerate(at):
-        values = _eigensystem(family.state_matrix(U))
+        values = eigensystem(family.state_matrix(U))
         eigs[i, :values.size] = values[np.lexsort((values.real, values.imag))]
-        counts[i] = _unstable_count(values)
+        counts[i] = unstable_count(values)
     reuse = U_values is not None and np.array_equal(U_values, speeds)
-    critical, kind, f_hz = _first_onset(family, speeds, counts if reuse else None)
+    critical, kind, f_hz = first_onset(family, speeds, counts if reuse else None)
     return {"eigenvalues": eigs, "critical_speed": np.float64(critical),
             "onset_type": np.int8(ONSET_CODES[kind]), "critical_f_hz": np.float64(f_hz)}
 
@@ -501,10 +500,10 @@ def stability_map(params: TrainParameters, sweep: Mapping[str, Iterable[float]],
     without = tuple(sorted(resolve_terms(without)))
     if speeds is None:
         speeds = axes["U"] if "U" in axes else DEFAULT_SPEEDS
-    speeds = _speed_grid(speeds)
+    speeds = speed_scan("speeds", speeds)
     scheduler = _check_scheduler(scheduler)
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
-        raise InputError(f"workers = {workers!r} must be an integer >= 1")
+    if workers is not None:
+        workers = positive_int("workers", workers)
     out = _check_out(out, resume)
     n_modes = 4 * int(max(axes["n_cars"].max(), 1) if "n_cars" in axes else params.n_cars)
     U_values = axes.get("U")
