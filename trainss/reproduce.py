@@ -30,9 +30,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Sequence
 
-from .report import KINDS, NOTES_DOC, PAPER_NOTES, VERDICTS, Check, run_analysis, slug
 from .errors import InputError
-from .report import Check
+from .report import KINDS, NOTES_DOC, PAPER_NOTES, VERDICTS, Check, run_analysis, slug
 
 __all__ = ["Analysis", "AnalysisRun", "Reproduction", "find_analyses", "reproduce", "KNOWN_LIMITS", "AGREEMENTS"]
 

@@ -37,12 +37,11 @@ import scipy.linalg
 import scipy.optimize
 from numpy.typing import ArrayLike
 
+from ._arguments import check_params
 from ._branches import Roots, cells_at, follow, gather, lateral_fraction, mode_order, reorder, solve_cells
 from ._checks import real_points, speed_scan
-from .model import BlochBlocks, bloch_blocks
-from ._arguments import check_params
 from .errors import InputError
-from .model import BlochBlocks, assemble, bloch_blocks
+from .model import BlochBlocks, bloch_blocks
 from .parameters import TrainParameters
 
 __all__ = ["Dispersion", "dispersion", "Band", "Bands", "bands", "Wavenumbers", "wavenumbers",
@@ -57,6 +56,10 @@ NEPER_DB = 20.0 / math.log(10.0)  # dB per neper (amplitude)
 DIVERGENCE_FREQUENCY_FRACTION = 0.05
 # growth rates below this fraction of |omega| are round-off of a marginally stable (undamped) root
 GROWTH_ROUND_OFF = 1e-12
+# a sign change of c_gp or c_ph - c_gp is searched for only above this fraction of l_car |omega|
+# (the slope formula's round-off is some 1e-15 of it), and only where there are few of them
+_SIGN_ROUND_OFF = 1e-9
+_MAX_SIGN_CHANGES = 8
 _BAND_GRID = 1025  # grid points on [0, pi]; edges are then solved for, not read off the grid
 
 
@@ -205,8 +208,40 @@ def _dispersion_from_blocks(blocks: BlochBlocks, k: np.ndarray, car_length: floa
         index = index[rows]
         roots = Roots(roots.omega[rows], roots.shapes[rows], roots.domega_dk[rows])
     roots = reorder(roots, index)
-    return Dispersion(k=k, omega=roots.omega, group_velocity=car_length * roots.domega_dk.real,
+    slope = _multiple_root_slopes(blocks, k, roots.omega, roots.domega_dk)
+    return Dispersion(k=k, omega=roots.omega, group_velocity=car_length * slope.real,
                       shapes=roots.shapes, car_length=car_length)
+
+
+def _multiple_root_slopes(blocks: BlochBlocks, k: np.ndarray, omega: np.ndarray, slope: np.ndarray) -> np.ndarray:
+    """d omega/dk (n, 4) of followed branches, with the eigenvector formula's 0/0 filled in.
+
+    At a multiple root (e.g. all four roots at omega = 0 when no spring holds
+    the train, k_f = k_b = k_eta = k_theta = 0) the formula is 0/0; there the
+    slope is the central difference of the followed branch between its grid
+    neighbours, or between roots solved at k -+ 1e-6 when k is one point.
+    For branches that stay at omega = 0 it is 0, their exact value.
+    """
+    bad = ~np.isfinite(slope)
+    if not bad.any():
+        return slope
+    slope = slope.copy()
+    order = np.argsort(k, kind="stable")
+    if k.size >= 2:
+        ks, ws = k[order], omega[order]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            difference = np.gradient(ws, ks, axis=0) if np.all(np.diff(ks) > 0) else None
+        if difference is not None:
+            rows = np.empty_like(order)
+            rows[order] = np.arange(order.size)
+            slope[bad] = difference[rows][bad]
+            return slope
+    step = 1e-6
+    for i, j in zip(*np.nonzero(bad)):
+        sides = cells_at(blocks, np.array([k[i] - step, k[i] + step])).omega
+        nearest = [side[np.argmin(np.abs(side - omega[i, j]))] for side in sides]
+        slope[i, j] = (nearest[1] - nearest[0]) / (2 * step)
+    return slope
 
 
 def dispersion(params: TrainParameters, k: ArrayLike, *, without: Iterable[str] | str = ()) -> Dispersion:
@@ -371,7 +406,9 @@ class _Branch:
                                                                                   self.grid_omega.imag)
         roots = cells_at(self.blocks, np.array([k]))
         i = int(np.argmin(np.abs(roots.omega[0] - guess)))
-        return complex(roots.omega[0, i]), float(self.car_length * roots.domega_dk[0, i].real)
+        slope = _multiple_root_slopes(self.blocks, np.array([k]), roots.omega[:1, i:i + 1],
+                                      roots.domega_dk[:1, i:i + 1])
+        return complex(roots.omega[0, i]), float(self.car_length * slope[0, 0].real)
 
     def frequency(self, k: float) -> float:
         return self.at(k)[0].real
@@ -384,9 +421,20 @@ class _Branch:
         return self.car_length * omega.real / k - group
 
 
-def _sign_changes(values: np.ndarray) -> np.ndarray:
-    finite = np.isfinite(values[:-1]) & np.isfinite(values[1:])
-    return np.flatnonzero(finite & (np.sign(values[:-1]) * np.sign(values[1:]) < 0))
+def _sign_changes(values: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """Where ``values`` changes sign on the grid, ignoring values within round-off of zero.
+
+    A value below `_SIGN_ROUND_OFF` times its ``scale`` is round-off (a
+    non-propagating branch, Re omega = 0 to 1e-17, has a group velocity of
+    noise that changes sign at every other grid point); it has no sign, so
+    it starts no root search. A branch whose omega(k) is a few trigonometric
+    terms in k has at most a handful of true sign changes: past
+    `_MAX_SIGN_CHANGES` they are noise too, and none is refined (the grid's
+    extremes still give the answer to grid accuracy).
+    """
+    signs = np.where(np.isfinite(values) & (np.abs(values) > _SIGN_ROUND_OFF * scale), np.sign(values), 0.0)
+    changes = np.flatnonzero(signs[:-1] * signs[1:] < 0)
+    return changes if changes.size <= _MAX_SIGN_CHANGES else changes[:0]
 
 
 def _brent(f, a: float, b: float) -> float:
@@ -407,9 +455,10 @@ def _band(branch: _Branch, grid: Dispersion, index: int, mode: int) -> Band:
     k = grid.k
     freq = grid.omega[:, index].real
     group = grid.group_velocity[:, index]
+    speed_scale = grid.car_length * np.abs(grid.omega[:, index])  # l_car |omega|, m/s
     # band edges: the ends of the zone, k = 0, and every stationary point of Re omega(k)
     candidates = [-math.pi, 0.0, math.pi, float(k[np.argmin(freq)]), float(k[np.argmax(freq)])]
-    candidates += [_brent(branch.group, k[i], k[i + 1]) for i in _sign_changes(group)]
+    candidates += [_brent(branch.group, k[i], k[i + 1]) for i in _sign_changes(group, speed_scale)]
     values = np.array([branch.frequency(x) for x in candidates])
     # slowest waves in each direction: at k = +-pi or where c_ph = c_gp
     cph_min = []
@@ -418,7 +467,8 @@ def _band(branch: _Branch, grid: Dispersion, index: int, mode: int) -> Band:
         ks, phase = k[on_side], grid.car_length * freq[on_side] / np.abs(k[on_side])
         options = [side * math.pi, float(ks[np.argmin(phase)])]
         diff = phase - side * group[on_side]
-        options += [_brent(branch.phase_minus_group, ks[i], ks[i + 1]) for i in _sign_changes(diff)]
+        scale = speed_scale[on_side] * (1 + 1 / np.abs(ks))  # of c_ph = l Re(omega)/|k| and of c_gp
+        options += [_brent(branch.phase_minus_group, ks[i], ks[i + 1]) for i in _sign_changes(diff, scale)]
         speeds = [branch.car_length * branch.frequency(x) / abs(x) for x in options]
         best = int(np.argmin(speeds))
         cph_min.append((float(speeds[best]), float(options[best])))
