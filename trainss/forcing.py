@@ -43,6 +43,8 @@ DEFAULT_SPEED_RATIO = 0.8
 ENTRY_MODES = ("all", "tunnel")
 
 _CONSISTENCY_RTOL = 1e-9
+# phases k* L_j beyond this carry less than 0.1 rad of precision (1e15 times the unit roundoff)
+_PHASE_RESOLUTION = 1e14
 
 
 @dataclass(frozen=True)
@@ -219,14 +221,21 @@ def _merge(name: str, value: float | None, source: str, derived: float) -> float
 
 
 def _car_shape_factors(half_lengths: np.ndarray, k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Integrals of exp(-i k zeta) and zeta exp(-i k zeta) over [-l, l]."""
+    """Integrals of exp(-i k zeta) and zeta exp(-i k zeta) over [-l, l].
+
+    Written in x = k l as 2 l sin(x)/x and 2i l^2 (x cos x - sin x)/x^2, so that
+    no power of k divides: a wavelength of 1e300 m has x = 1e-298, whose k x
+    underflowed to 0 (0/0 = NaN) in the form 2i l (x cos x - sin x)/(x k).
+    """
     x = k * half_lengths
-    lateral = 2 * np.sin(x) / k
-    # x cos x - sin x loses every digit to cancellation as x -> 0: use its series there
+    lateral = 2 * half_lengths * np.sinc(x / np.pi)
+    # (x cos x - sin x)/x^2 loses every digit to cancellation as x -> 0: its series there
+    small = np.abs(x) < 0.05
     x2 = x * x
-    series = -x * x2 * (1 / 3 - x2 * (1 / 30 - x2 * (1 / 840 - x2 / 45360)))
-    bending = np.where(np.abs(x) < 0.05, series, x * np.cos(x) - np.sin(x))
-    yaw = 2j * half_lengths * bending / (x * k)
+    series = -x * (1 / 3 - x2 * (1 / 30 - x2 * (1 / 840 - x2 / 45360)))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        direct = (np.cos(x) - np.sin(x) / x) / x
+    yaw = 2j * half_lengths**2 * np.where(small, series, direct)
     return lateral, yaw
 
 
@@ -268,8 +277,15 @@ def generalized_forces(params: TrainParameters, force: TravellingForce,
         speeds = force_speeds("speeds", speeds)
     half = params.per_car("car_length") / 2
     k = force.wavenumber
+    amplitude, centres = force.amplitude(params), params.car_centres()
+    if not math.isfinite(amplitude):
+        raise InputError(f"the force per length F_E = C_E rho_f a U^2/2 overflows (C_E = {force.C_E:g}, "
+                         f"rho_f = {params.rho_f:g} kg/m^3, a = {params.radius:g} m, U = {params.U:g} m/s)")
+    if not k * float(centres[-1] + half[-1]) < _PHASE_RESOLUTION:
+        raise InputError(f"wavelength = {force.wavelength!r} m is too short for a {params.train_length:g} m train: "
+                         f"its phase k* L along the train (> {_PHASE_RESOLUTION:g} rad) keeps no digits")
     lateral, yaw = _car_shape_factors(half, k)
-    travel = force.amplitude(params) * np.exp(-1j * k * params.car_centres())
+    travel = amplitude * np.exp(-1j * k * centres)
     phasors = np.empty(2 * params.n_cars, dtype=complex)
     phasors[0::2] = lateral * travel
     phasors[1::2] = yaw * travel

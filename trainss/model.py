@@ -312,8 +312,8 @@ class _Pieces:
     speed law is exact, term by term, with no differencing.
     """
 
-    def __init__(self, backend):
-        self.backend = backend
+    def __init__(self, backend, params: TrainParameters | None = None):
+        self.backend, self.params = backend, params
         self.parts: dict[str, list[tuple[np.ndarray, np.ndarray, Any, int]]] = {"M": [], "C": [], "K": []}
 
     def outer(self, matrix: str, coeff: Any, a: Sequence[tuple[np.ndarray, Any]],
@@ -332,9 +332,23 @@ class _Pieces:
             return be.build(np.zeros(0, dtype=int), np.zeros(0, dtype=int), be.concat([]), n, sparse)
         rows = np.concatenate([p[0] for p in parts]).astype(int)
         cols = np.concatenate([p[1] for p in parts]).astype(int)
-        vals = be.concat([be.vec(v if speed is None else v * speed**pw, len(r)) for r, _, v, pw in parts])
-        vals = vals * be.vec(col_scale[cols] / row_scale[rows], len(rows))
+        with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused just below
+            vals = be.concat([be.vec(v if speed is None else v * np.float64(speed)**pw, len(r))
+                              for r, _, v, pw in parts])
+            vals = vals * be.vec(col_scale[cols] / row_scale[rows], len(rows))
+        if not be.symbolic and not np.all(np.isfinite(vals)):
+            raise InputError(f"the {name} matrix of this train is not finite: {self._too_large()} beyond double "
+                             "precision (1.8e308) in its products; give values of physical size")
         return be.build(rows, cols, vals, n, sparse)
+
+    def _too_large(self) -> str:
+        """The fields (and speed) whose products overflowed, largest first, for the message."""
+        if self.params is None:
+            return "a value is"
+        sizes = {name: float(np.max(np.abs(np.atleast_1d(value)))) for name, value in self.params.to_dict().items()
+                 if name != "n_cars" and np.all(np.isfinite(np.atleast_1d(value)))}
+        largest = sorted(sizes, key=sizes.get, reverse=True)[:3]
+        return ", ".join(f"{name} = {sizes[name]:g}" for name in largest) + " take the entries"
 
 
 def _values(params: TrainParameters, overrides: Mapping[str, Any] | None) -> dict[str, Any]:
@@ -367,7 +381,7 @@ def _train_pieces(params: TrainParameters, dropped: frozenset[str], values: Mapp
     rho_a = params.rho_f * a
     still_air = params.still_air_velocity()
 
-    pieces = _Pieces(backend)
+    pieces = _Pieces(backend, params)
     on = lambda group: group not in dropped  # noqa: E731
 
     # inertia and added mass
@@ -432,7 +446,8 @@ def _pieces_for(params: TrainParameters, without: Iterable[str] | str, sparse: b
     backend = _backend_for(values.values())
     if sparse and backend.symbolic:
         raise InputError("sparse=True needs numeric values, not CasADi symbols")
-    return _train_pieces(params, dropped, values, backend)
+    with np.errstate(over="ignore", invalid="ignore"):  # `_Pieces.matrix` refuses what overflowed
+        return _train_pieces(params, dropped, values, backend)
 
 
 def _require_assembly_memory(params: TrainParameters, sparse: bool, states: bool = False) -> None:

@@ -212,6 +212,18 @@ class SteadyState:
         """Phase of y minus phase of alpha, cycles mod 1, shape (n_speeds, N)."""
         return _wrap_cycles((np.angle(self.y_hat) - np.angle(self.alpha_hat)) / (2 * np.pi))
 
+    @property
+    def infinite(self) -> np.ndarray:
+        """True at the speeds of an undamped resonance hit exactly (no steady state), shape (n_speeds,).
+
+        Examples
+        --------
+        >>> from trainss import TravellingForce, preset, steady_state
+        >>> steady_state(preset("sakuma2008-table2"), TravellingForce(wavelength=30.0)).infinite.tolist()
+        [False]
+        """
+        return ~np.all(np.isfinite(self.q_hat), axis=1)
+
     def speed_warning(self, index: int) -> str:
         """The linear-validity warning at one speed ("" within range).
 
@@ -230,6 +242,8 @@ class SteadyState:
         >>> steady_state(preset("sakuma2008-table2"), TravellingForce(wavelength=30.0)).speed_warning(0)
         ''
         """
+        if self.infinite[index]:
+            return ""  # said by the result's reason instead
         lateral = end_excursion(self.y_hat[index], self.alpha_hat[index], self.car_length / 2)
         return validity_warning(float(lateral.max()), self.clearance_m,
                                 float(self.alpha_amplitude[index].max()), "steady-state amplitude")
@@ -251,7 +265,8 @@ class SteadyState:
         flagged = [i for i in range(len(self.speeds)) if self.speed_warning(i)]
         if not flagged:
             return ""
-        lateral = end_excursion(self.y_hat, self.alpha_hat, self.car_length / 2).max(axis=1)
+        with np.errstate(invalid="ignore"):
+            lateral = end_excursion(self.y_hat, self.alpha_hat, self.car_length / 2).max(axis=1)
         worst = self.speed_warning(max(flagged, key=lambda i: lateral[i]))
         return worst if len(self.speeds) == 1 else f"{worst} (at {len(flagged)} of {len(self.speeds)} speeds)"
 
@@ -282,7 +297,8 @@ class SteadyState:
         return {"speed_mps": float(self.speeds[i]), "frequency_hz": float(self.frequency_hz[i]),
                 "wavelength_m": float(self.wavelength), "cars": cars, "phase_lag_cycles": lags,
                 "expected_phase_lag_cycles": self.expected_phase_lag_cycles,
-                "warning": self.speed_warning(i) or None}
+                "warning": self.speed_warning(i) or None,
+                "reason": _resonance_reason(float(self.speeds[i])) if self.infinite[i] else None}
 
     def to_dict(self) -> dict:
         """JSON-ready dict of the amplitudes, phases and lags.
@@ -346,6 +362,30 @@ class SteadyState:
         return plot_steady_state(self, axes=axes)
 
 
+def _resonant_response(mats, omega: np.ndarray, phasors: np.ndarray) -> np.ndarray:
+    """`harmonic_response`, with a frequency where the dynamic stiffness is singular as infinite.
+
+    That is an undamped resonance hit exactly: no steady state exists and the
+    amplitude grows without bound, so its row is inf (phase undefined, NaN).
+    """
+    try:
+        return harmonic_response(mats, omega, phasors)
+    except np.linalg.LinAlgError:
+        pass
+    rows = []
+    for w in omega:
+        try:
+            rows.append(harmonic_response(mats, [w], phasors)[0])
+        except np.linalg.LinAlgError:
+            rows.append(np.full(mats.M.shape[0], complex(math.inf, math.nan)))
+    return np.array(rows)
+
+
+def _resonance_reason(speed: float) -> str:
+    return (f"infinite: undamped resonance at V_E = {speed:.6g} m/s (the force's frequency is a natural "
+            "frequency of a train without damping)")
+
+
 def steady_state(params: TrainParameters, force: TravellingForce, speeds: Any = None, *,
                  without: Iterable[str] | str = ()) -> SteadyState:
     """Steady-state amplitudes of every car under a travelling force.
@@ -373,8 +413,8 @@ def steady_state(params: TrainParameters, force: TravellingForce, speeds: Any = 
     force = force.resolve(params)
     speeds = np.array([force.speed]) if speeds is None else force_speeds("speeds", speeds)
     omega = 2 * np.pi * speeds / force.wavelength
-    q_hat = harmonic_response(assemble(params, without=without, sparse=True), omega,
-                              generalized_forces(params, force))
+    q_hat = _resonant_response(assemble(params, without=without, sparse=True), omega,
+                               generalized_forces(params, force))
     return SteadyState(speeds=speeds, omega=omega, wavelength=force.wavelength, q_hat=q_hat,
                        car_length=params.per_car("car_length"), car_centres=params.car_centres(),
                        clearance_m=tunnel_clearance(params))
@@ -639,13 +679,40 @@ class ResonanceSweep:
             return ""
         return validity_warning(float(largest.max()), self.clearance_m, what=f"car {self.car} amplitude")
 
+    def _peak(self) -> tuple[float, float]:
+        if self.peak_speeds.size:
+            return float(self.peak_speeds[0]), float(self.peak_amplitudes[0])
+        i = int(np.argmax(self.amplitude))  # no maximum inside the range: the largest on it
+        return float(self.speeds[i]), float(self.amplitude[i])
+
     @property
     def peak_speed(self) -> float:
-        return float(self.peak_speeds[0]) if self.peak_speeds.size else float("nan")
+        """V_E of the largest peak (m/s); without a peak inside the range, of the largest amplitude."""
+        return self._peak()[0]
 
     @property
     def peak_amplitude(self) -> float:
-        return float(self.peak_amplitudes[0]) if self.peak_amplitudes.size else float("nan")
+        """|y_car| at `peak_speed`, m (inf at an undamped resonance hit exactly)."""
+        return self._peak()[1]
+
+    @property
+    def peak_reason(self) -> str:
+        """What the peak is when it is not a finite maximum inside the range ("" when it is).
+
+        Examples
+        --------
+        >>> from trainss import TravellingForce, preset, resonance_sweep
+        >>> resonance_sweep(preset("sakuma2008-table3"), TravellingForce(wavelength=100.0), [5.0]).peak_reason
+        'no resonance peak inside the range: the largest amplitude on it, at V_E = 5 m/s'
+        """
+        speed, amplitude = self._peak()
+        if math.isinf(amplitude):
+            return _resonance_reason(speed)
+        if not np.any(self.amplitude > 0):
+            return "the amplitude is zero at every speed of the range"
+        if not self.peak_speeds.size:
+            return f"no resonance peak inside the range: the largest amplitude on it, at V_E = {speed:.6g} m/s"
+        return ""
 
     def to_dict(self) -> dict:
         """JSON-ready dict: peak, critical speeds and the curve.
@@ -662,6 +729,7 @@ class ResonanceSweep:
         """
         data = {"car": self.car, "wavelength_m": self.wavelength,
                 "peak_speed_mps": self.peak_speed, "peak_amplitude_m": self.peak_amplitude,
+                "peak_reason": self.peak_reason or None,
                 "peaks": [[float(v), float(a)] for v, a in zip(self.peak_speeds, self.peak_amplitudes)],
                 "critical_speeds_mps": self.critical_speeds.tolist(),
                 "curve": np.column_stack([self.speeds, self.amplitude]).tolist(),
@@ -771,7 +839,7 @@ def resonance_sweep(params: TrainParameters, force: TravellingForce, speeds: Any
 
     def amplitude(v: np.ndarray) -> np.ndarray:
         omega = 2 * np.pi * np.asarray(v, dtype=float) / force.wavelength
-        return np.abs(harmonic_response(mats, omega, phasors)[:, index])
+        return np.abs(_resonant_response(mats, omega, phasors)[:, index])
 
     grid = np.unique(np.concatenate([speeds, _peak_clusters(critical, lo, hi)])) if refine else speeds
     amp = amplitude(grid)
@@ -779,7 +847,7 @@ def resonance_sweep(params: TrainParameters, force: TravellingForce, speeds: Any
     if grid.size >= 3:
         interior = np.nonzero((amp[1:-1] > amp[:-2]) & (amp[1:-1] >= amp[2:]))[0] + 1
         for i in interior:
-            if refine:
+            if refine and np.isfinite(amp[i]):
                 best = scipy.optimize.minimize_scalar(
                     lambda v: -amplitude([v])[0], bounds=(grid[i - 1], grid[i + 1]), method="bounded",
                     options={"xatol": 1e-10 * grid[i]})

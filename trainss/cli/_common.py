@@ -13,10 +13,12 @@ from typing import Any, Callable
 import numpy as np
 
 from .._limits import MEMORY_ENV, memory_limit_override, parse_size, require_points
+from ..model import TERM_ALIASES, TERM_GROUPS
 from ..parameters import TrainParameters
 from ..presets import preset
 
-__all__ = ["Command", "UsageError", "add_train_arguments", "add_memory_argument", "memory_limit_from_args",
+__all__ = ["Command", "UsageError", "add_train_arguments", "add_memory_argument", "add_without_argument",
+           "memory_limit_from_args",
            "train_from_args", "parse_value", "parse_range", "print_json"]
 
 
@@ -105,6 +107,13 @@ def memory_limit_from_args(args: argparse.Namespace):
     """A context that applies --max-memory for the command's run."""
     text = getattr(args, "max_memory", None)
     return contextlib.nullcontext() if text is None else memory_limit_override(parse_size(text))
+
+
+def add_without_argument(parser: argparse.ArgumentParser) -> None:
+    """--without GROUP (repeatable): term groups of the model switched off."""
+    names = TERM_GROUPS + tuple(TERM_ALIASES)
+    parser.add_argument("--without", action="append", default=[], metavar="GROUP", choices=names,
+                        help="switch a term group off (repeatable): " + ", ".join(names))
 
 
 def add_train_arguments(parser: argparse.ArgumentParser) -> None:

@@ -4,23 +4,17 @@ from __future__ import annotations
 
 import argparse
 
-from ..model import TERM_ALIASES, TERM_GROUPS
 from ..stability import onsets
 from ..sweep import ONSET_CODES, stability_map
-from ._common import Command, UsageError, add_train_arguments, parse_range, print_json, train_from_args
-
-
-def _add_without(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--without", action="append", default=[], metavar="GROUP",
-                        choices=TERM_GROUPS + tuple(TERM_ALIASES),
-                        help="switch a term group off (repeatable): " + ", ".join(TERM_GROUPS + tuple(TERM_ALIASES)))
+from ._common import (Command, UsageError, add_train_arguments, add_without_argument, parse_range, print_json,
+                      train_from_args)
 
 
 def _add_onset(parser: argparse.ArgumentParser) -> None:
     add_train_arguments(parser)
     parser.add_argument("--speeds", default="0:600:1", metavar="START:STOP:STEP",
                         help="speed grid in m/s scanned for onsets (STOP included; default 0:600:1)")
-    _add_without(parser)
+    add_without_argument(parser)
     parser.add_argument("--json", action="store_true", help="print JSON")
 
 
@@ -60,7 +54,7 @@ def _add_map(parser: argparse.ArgumentParser) -> None:
                         help="a swept field and its range (one to three; STOP included)")
     parser.add_argument("--speeds", metavar="START:STOP:STEP",
                         help="speeds scanned for the first onset (default: the U sweep, else 0:600:1)")
-    _add_without(parser)
+    add_without_argument(parser)
     parser.add_argument("--out", required=True, help="netCDF file to write (atomically)")
     parser.add_argument("--scheduler", default="processes",
                         help="'processes' (default, all cores), 'serial' or a Dask address tcp://host:port")
