@@ -54,6 +54,9 @@ def test_a_range_of_1e18_points_is_refused_on_every_command(command, capsys, tmp
     (["onset", "--speeds", "0:10:5", "--set", "n_cars=5000", "--max-memory", "8G"],
      "the dense 20000-state model of a 5000-car train would need about 32 GB"),
     (["modes", "--max-memory", "lots"], "memory size 'lots' is not valid"),
+    # found by tests/test_fuzz.py: the CasADi problem of 5 million force speeds took 24 GB before the OOM killer
+    (["design-dampers", "--vars", "c_f", "--set", "n_cars=2", "--n-speeds", "5000000"],
+     "a damper design of a 2-car train at 5000000 force speeds would need about 360 GB"),
 ])
 def test_cli_refuses_what_does_not_fit_naming_size_and_limit(capsys, args, fragment):
     assert main(args) == 2

@@ -12,21 +12,21 @@ from trainss import TrainParameters, paper_k0, preset, presets
     ({"n_cars": 0}, "n_cars", ">= 1"),
     ({"n_cars": 2.5}, "n_cars", "integer"),
     ({"n_cars": True}, "n_cars", "integer"),
-    ({"car_length": 0.0}, "car_length", "(0, inf)"),
-    ({"radius": -1.0}, "radius", "(0, inf)"),
-    ({"rho_car": 0.0}, "rho_car", "(0, inf)"),
-    ({"rho_f": -1.23}, "rho_f", "[0, inf)"),
+    ({"car_length": 0.0}, "car_length", "[1e-30, 1e+30]"),
+    ({"radius": -1.0}, "radius", "[1e-30, 1e+30]"),
+    ({"rho_car": 0.0}, "rho_car", "[1e-30, 1e+30]"),
+    ({"rho_f": -1.23}, "rho_f", "[0, 1e+30]"),
     ({"beta": 1.5}, "beta", "[0, 1]"),
     ({"beta": -0.1}, "beta", "[0, 1]"),
-    ({"k_eta": -1.0}, "k_eta", "[0, inf)"),
-    ({"k_theta": -3e7}, "k_theta", "[0, inf)"),
-    ({"c_f": -1.0}, "c_f", "[0, inf)"),
-    ({"c_theta": -1.0}, "c_theta", "[0, inf)"),
-    ({"tunnel_radius_ratio": 1.0}, "tunnel_radius_ratio", "(1, inf]"),
-    ({"tunnel_radius_ratio": 0.5}, "tunnel_radius_ratio", "(1, inf]"),
+    ({"k_eta": -1.0}, "k_eta", "[0, 1e+30]"),
+    ({"k_theta": -3e7}, "k_theta", "[0, 1e+30]"),
+    ({"c_f": -1.0}, "c_f", "[0, 1e+30]"),
+    ({"c_theta": -1.0}, "c_theta", "[0, 1e+30]"),
+    ({"tunnel_radius_ratio": 1.0}, "tunnel_radius_ratio", "(1, 1e+30] (inf allowed)"),
+    ({"tunnel_radius_ratio": 0.5}, "tunnel_radius_ratio", "(1, 1e+30] (inf allowed)"),
     ({"f_n": 1.2}, "f_n", "[0, 1]"),
     ({"f_t": -0.1}, "f_t", "[0, 1]"),
-    ({"U": -5.0}, "U", "[0, inf)"),
+    ({"U": -5.0}, "U", "[0, 1e+30]"),
     ({"C_N": "big"}, "C_N", "not a number"),
 ])
 def test_each_validation_rule_names_field_value_and_range(changes, field, fragment):
@@ -107,7 +107,7 @@ def test_dimensionless_groups_match_the_tables():
     s2 = preset("sakuma2008-table1-air").dimensionless(k0=1.0e4)
     assert s2.velocity_scale == pytest.approx(math.sqrt(1e4 * 1.77 / (151.6 * math.pi * 1.77**2)))
     assert s2.k_b[0] == pytest.approx(35.3)
-    with pytest.raises(ValueError, match="k0 = -1"):
+    with pytest.raises(ValueError, match=r"k0 = -1.0 is out of range; allowed range \[1e-30, 1e\+30\] N/m"):
         preset("sakuma2008-table2").dimensionless(k0=-1.0)
     with pytest.raises(ValueError, match="k0 must be given"):
         preset("sakuma2008-table2", k_f=0.0, k_b=0.0).dimensionless()

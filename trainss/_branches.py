@@ -158,8 +158,11 @@ def _roots(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
                - m[0][1] * k[1][0] - c[0][1] * c[1][0] - k[0][1] * m[1][0]),
               c[0][0] * k[1][1] + k[0][0] * c[1][1] - c[0][1] * k[1][0] - k[0][1] * c[1][0],
               k[0][0] * k[1][1] - k[0][1] * k[1][0])
-    s = _quartic_roots(coeffs)
-    bad = ~_is_complete_root_set(s, coeffs)
+    # the closed form may overflow for extreme coefficients (a speed of 1e28 m/s); such rows fail
+    # the Vieta check and are solved again below
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        s = _quartic_roots(coeffs)
+        bad = ~_is_complete_root_set(s, coeffs)
     omega = -1j * s
     if bad.any():
         omega[bad] = _companion_roots(M, np.broadcast_to(C, K.shape)[bad], K[bad])

@@ -369,7 +369,8 @@ def increasing_grid(name: str, values: Any, *, low: float = 0.0, low_open: bool 
     trainss.errors.InputError: f_hz must be strictly increasing; f_hz[1] = 0.5 follows 1.0
     """
     array = real_points(name, values, low=low, low_open=low_open, unit=unit, min_size=min_size)
-    steps = np.diff(array)
+    with np.errstate(over="ignore", invalid="ignore"):  # huge values of either sign: their order is what counts
+        steps = np.diff(array)
     if np.any(steps <= 0):
         i = int(np.argmax(steps <= 0)) + 1
         raise InputError(f"{name} must be strictly increasing; {name}[{i}] = {float(array[i])!r} "
@@ -413,7 +414,8 @@ def monotonic_grid(name: str, values: Any, *, low: float = -math.inf, high: floa
     trainss.errors.InputError: beta = [0.5, 0.4, 0.6] is not strictly monotonic; give strictly increasing or strictly decreasing values
     """
     array = real_points(name, values, low=low, high=high, unit=unit, min_size=min_size)
-    steps = np.diff(array)
+    with np.errstate(over="ignore", invalid="ignore"):  # huge values of either sign: their order is what counts
+        steps = np.diff(array)
     if array.size > 1 and not (np.all(steps > 0) or np.all(steps < 0)):
         raise InputError(f"{name} = {values!r} is not strictly monotonic; give strictly increasing "
                          "or strictly decreasing values")

@@ -23,9 +23,9 @@ from typing import Iterator
 
 from .errors import InputError, TooLargeError
 
-__all__ = ["MAX_CARS", "MAX_GRID_POINTS", "MEMORY_ENV", "memory_limit", "memory_limit_override",
+__all__ = ["MAX_CARS", "MAX_GRID_POINTS", "MAX_PHASE", "MEMORY_ENV", "memory_limit", "memory_limit_override",
            "parse_size", "format_size", "require_memory", "require_points", "dense_state_bytes", "locus_bytes",
-           "dense_dof_bytes", "banded_bytes", "wave_point_bytes"]
+           "dense_dof_bytes", "banded_bytes", "design_bytes", "wave_point_bytes"]
 
 MAX_CARS = 1_000_000
 """Largest train: a banded steady-state solve of a million cars takes about 2.5 GB and 10 s;
@@ -34,6 +34,10 @@ anything longer is no longer a train (25 000 km of 25 m cars)."""
 MAX_GRID_POINTS = 10_000_000
 """Largest range parsed from ``START:STOP:STEP``: at a dense eigen-solve per speed (the
 cheapest per-point work of the speed scans) ten million points already take days."""
+
+MAX_PHASE = 1e14
+"""Largest phase (rad) of a sinusoid the code evaluates (k* L along a train, omega t over a
+window): beyond it double precision keeps less than 0.1 rad of the phase."""
 
 MEMORY_ENV = "TRAINSS_MAX_MEMORY"
 
@@ -56,6 +60,10 @@ _LOCUS_BYTES_PER_ENTRY = 80
 #   the output is 2N complex numbers, 32 B per car, per frequency);
 _BANDED_BYTES_PER_CAR = 5_000
 _BANDED_BYTES_PER_CAR_AND_FREQUENCY = 64
+# - a CasADi damper design: 40 kB + 16 kB per car at every force speed of its band (measured
+#   with ru_maxrss: 32, 42 and 63 kB per speed for 2, 4 and 8 cars, 400-800 speeds);
+_DESIGN_BYTES_PER_SPEED = 40_000
+_DESIGN_BYTES_PER_SPEED_AND_CAR = 16_000
 # - the infinite train at one k: the roots, shapes and slopes kept (some 400 B) and the
 #   branch following's sorting arrays.
 _WAVE_BYTES_PER_POINT = 2_000
@@ -230,6 +238,18 @@ def banded_bytes(n_cars: int, n_frequencies: int = 1) -> float:
     '50.6 GB'
     """
     return float(n_cars) * (_BANDED_BYTES_PER_CAR + _BANDED_BYTES_PER_CAR_AND_FREQUENCY * float(n_frequencies))
+
+
+def design_bytes(n_cars: int, n_speeds: int) -> float:
+    """Peak memory of a CasADi damper design over ``n_speeds`` force speeds.
+
+    Examples
+    --------
+    >>> from trainss._limits import design_bytes, format_size
+    >>> format_size(design_bytes(2, 5_000_000))
+    '360 GB'
+    """
+    return float(n_speeds) * (_DESIGN_BYTES_PER_SPEED + _DESIGN_BYTES_PER_SPEED_AND_CAR * float(n_cars))
 
 
 def wave_point_bytes(n_points: int) -> float:

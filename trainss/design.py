@@ -44,10 +44,11 @@ import scipy.linalg
 from ._arguments import check_instance, check_params
 from ._checks import (force_speeds, increasing_grid, monotonic_grid, one_of, positive_int, real_points,
                       real_scalar)
+from ._limits import design_bytes, require_memory, require_points
 from .errors import InputError, InputTypeError
 from .forcing import TravellingForce, generalized_forces
 from .model import TrainMatrices, assemble
-from .parameters import PER_CAR_FIELDS, TrainParameters
+from .parameters import LARGEST_MAGNITUDE, PER_CAR_FIELDS, TrainParameters
 from .plant import first_order
 from .response import simulate, steady_state
 from .solvers import harmonic_response
@@ -125,6 +126,7 @@ def design_band(params: TrainParameters, band: float = 0.1, n_speeds: int = 11) 
     check_params(params)
     band = real_scalar("band", band, low=0.0, high=1.0, low_open=True, high_open=True)
     n_speeds = positive_int("n_speeds", n_speeds, 2)
+    require_points("n_speeds", n_speeds)
     undamped = params.replace(c_f=0.0, c_b=0.0, c_eta=0.0, c_theta=0.0)
     c_min = bands(undamped).bands[0].cph_min_mps
     return c_min * np.linspace(1 - band, 1 + band, n_speeds)
@@ -573,7 +575,7 @@ def damper_problem(params: TrainParameters, force: TravellingForce | None = None
         if isinstance(groups, str) or not groups or any(g not in valid for g in groups) \
                 or len(set(groups)) != len(groups):
             raise InputError(f"{name} = {groups!r} is not valid; choose a non-empty subset of {valid}")
-    yaw_weight = real_scalar("yaw_weight", yaw_weight, low=0.0, unit="m")
+    yaw_weight = real_scalar("yaw_weight", yaw_weight, low=0.0, high=LARGEST_MAGNITUDE, unit="m")
     sigma = real_scalar("sigma", sigma, low=0.0, unit="1/s")
     force = TravellingForce(wavelength=2 * float(np.mean(params.per_car("car_length")))) \
         if force is None else force
@@ -585,6 +587,14 @@ def damper_problem(params: TrainParameters, force: TravellingForce | None = None
                          "zero peak: give a train in air (rho_f > 0) moving at U > 0, and C_E > 0")
     speeds = design_band(params, band, n_speeds) if speeds is None else speeds
     speeds = increasing_grid("speeds", speeds, low=0.0, low_open=True, unit="m/s")
+    require_memory(f"a damper design of a {params.n_cars}-car train at {speeds.size} force speeds",
+                   design_bytes(params.n_cars, speeds.size))
+    if objective == "peak":
+        with np.errstate(over="ignore"):
+            squares = steady_state(params, force, speeds).y_amplitude ** 2
+        if not (np.all(np.isfinite(squares)) and np.all(squares > 0)):
+            raise InputError(f"the force is out of reach of the design: the squared amplitudes of its objective "
+                             f"leave double precision (F_E = {force.amplitude(params):g} N/m)")
     force = dataclasses.replace(force, speed=float(speeds[0]), frequency=None, strouhal=None,
                                 speed_ratio=None)
     band_mps = (float(speeds[0]), float(speeds[-1])) if band_mps is None else \
@@ -1067,6 +1077,7 @@ def design_dampers(params: TrainParameters, force: TravellingForce | None = None
         check_instance("force", force, TravellingForce, "give a trainss.TravellingForce(wavelength=...)")
     starts = positive_int("starts", starts)
     max_iter = positive_int("max_iter", max_iter)
+    seed = positive_int("seed", seed, 0)
     if formulation not in FORMULATIONS or (formulation == "simultaneous" and objective != "peak"):
         raise InputError(f"formulation = {formulation!r} is not valid for objective = {objective!r}; "
                          f"choose from {FORMULATIONS} ('simultaneous' is for the peak objective)")

@@ -27,6 +27,7 @@ import scipy.optimize
 
 from ._arguments import check_instance, check_params
 from ._checks import car_index, force_speeds, one_of, positive_int, real_points, real_scalar
+from ._limits import MAX_PHASE
 from .errors import InputError
 from .parameters import TrainParameters
 
@@ -43,8 +44,6 @@ DEFAULT_SPEED_RATIO = 0.8
 ENTRY_MODES = ("all", "tunnel")
 
 _CONSISTENCY_RTOL = 1e-9
-# phases k* L_j beyond this carry less than 0.1 rad of precision (1e15 times the unit roundoff)
-_PHASE_RESOLUTION = 1e14
 
 
 @dataclass(frozen=True)
@@ -231,9 +230,9 @@ def _car_shape_factors(half_lengths: np.ndarray, k: np.ndarray) -> tuple[np.ndar
     lateral = 2 * half_lengths * np.sinc(x / np.pi)
     # (x cos x - sin x)/x^2 loses every digit to cancellation as x -> 0: its series there
     small = np.abs(x) < 0.05
-    x2 = x * x
-    series = -x * (1 / 3 - x2 * (1 / 30 - x2 * (1 / 840 - x2 / 45360)))
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):  # each form is kept where it holds
+        x2 = x * x
+        series = -x * (1 / 3 - x2 * (1 / 30 - x2 * (1 / 840 - x2 / 45360)))
         direct = (np.cos(x) - np.sin(x) / x) / x
     yaw = 2j * half_lengths**2 * np.where(small, series, direct)
     return lateral, yaw
@@ -281,9 +280,9 @@ def generalized_forces(params: TrainParameters, force: TravellingForce,
     if not math.isfinite(amplitude):
         raise InputError(f"the force per length F_E = C_E rho_f a U^2/2 overflows (C_E = {force.C_E:g}, "
                          f"rho_f = {params.rho_f:g} kg/m^3, a = {params.radius:g} m, U = {params.U:g} m/s)")
-    if not k * float(centres[-1] + half[-1]) < _PHASE_RESOLUTION:
+    if not k * float(centres[-1] + half[-1]) < MAX_PHASE:
         raise InputError(f"wavelength = {force.wavelength!r} m is too short for a {params.train_length:g} m train: "
-                         f"its phase k* L along the train (> {_PHASE_RESOLUTION:g} rad) keeps no digits")
+                         f"its phase k* L along the train (> {MAX_PHASE:g} rad) keeps no digits")
     lateral, yaw = _car_shape_factors(half, k)
     travel = amplitude * np.exp(-1j * k * centres)
     phasors = np.empty(2 * params.n_cars, dtype=complex)
@@ -351,6 +350,10 @@ class ForceAmplitudes:
 def _amplitudes_for_length(car_length: float, wavelengths: np.ndarray,
                                 force_per_length: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
     """Eqs. (17) and (19) in SI for a car of length ``car_length`` and F_E."""
+    short = wavelengths < np.pi * car_length / MAX_PHASE
+    if np.any(short):
+        raise InputError(f"wavelengths = {float(wavelengths[short][0])!r} m is too short for a {car_length:g} m car: "
+                         f"k* l* beyond {MAX_PHASE:g} rad keeps no digits")
     k = 2 * np.pi / wavelengths
     lateral, yaw = _car_shape_factors(np.full_like(k, car_length / 2), k)
     return force_per_length * lateral.real, force_per_length * yaw.imag

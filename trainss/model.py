@@ -522,6 +522,9 @@ def assemble(params: TrainParameters, *, without: Iterable[str] | str = (),
     return TrainMatrices(M=M, C=C, K=K, B=B, n_cars=n, dimensionless=dimensionless)
 
 
+_LARGEST_ENTRY = 1e300  # a state-matrix entry beyond this leaves LAPACK no room (its norms overflow)
+
+
 @dataclass(frozen=True, eq=False)
 class SpeedModel:
     """The exact speed polynomial of the train's M, C and K.
@@ -622,6 +625,18 @@ class SpeedModel:
         A2 = np.block([[zero, zero], [-scipy.linalg.lu_solve(lu, K2), zero]])
         return A0, A1, A2
 
+    def _representable(self, name: str, speeds: Any) -> np.ndarray:
+        """The speeds, refused (`trainss.InputError`) where A(U) would overflow double precision."""
+        grid = np.atleast_1d(np.asarray(speeds, dtype=float))
+        sizes = [float(np.max(np.abs(A), initial=0.0)) for A in self._state_coefficients]
+        with np.errstate(over="ignore"):
+            bound = sizes[0] + grid * sizes[1] + grid * grid * sizes[2]
+        too_fast = ~(bound < _LARGEST_ENTRY)
+        if too_fast.any():
+            raise InputError(f"{name} = {float(grid[too_fast][0])!r} m/s is too fast for this train: its state "
+                             "matrix A(U) = A0 + U A1 + U^2 A2 overflows double precision")
+        return grid
+
     def state_matrix(self, U: float) -> np.ndarray:
         """A(U) = A0 + U A1 + U^2 A2, shape (4N, 4N), at one speed.
 
@@ -645,7 +660,7 @@ class SpeedModel:
         >>> bool(np.allclose(A, first_order(assemble(params.replace(U=60.0)))[0]))
         True
         """
-        U = real_scalar("U", U, low=0.0, unit="m/s")
+        U = float(self._representable("U", real_scalar("U", U, low=0.0, unit="m/s"))[0])
         A0, A1, A2 = self._state_coefficients
         return A0 + U * A1 + (U * U) * A2
 
@@ -667,7 +682,7 @@ class SpeedModel:
         >>> speed_model(preset("sakuma2008-table2", n_cars=1)).state_matrices([0.0, 10.0]).shape
         (2, 4, 4)
         """
-        grid = real_points("speeds", speeds, low=0.0, unit="m/s")
+        grid = self._representable("speeds", real_points("speeds", speeds, low=0.0, unit="m/s"))
         A0, A1, A2 = self._state_coefficients
         u = grid[:, None, None]
         return A0[None] + u * A1[None] + (u * u) * A2[None]
@@ -694,7 +709,7 @@ class SpeedModel:
         >>> bool(np.all(s.real < 0))
         True
         """
-        grid = real_points("speeds", speeds, low=0.0, unit="m/s")
+        grid = self._representable("speeds", real_points("speeds", speeds, low=0.0, unit="m/s"))
         A0, A1, A2 = self._state_coefficients
         size = A0.shape[0]
         out = np.empty((grid.size, size), dtype=complex)

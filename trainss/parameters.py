@@ -21,38 +21,44 @@ import numpy as np
 from ._limits import MAX_CARS
 from .errors import InputError, InputTypeError, TooLargeError
 
-__all__ = ["TrainParameters", "DimensionlessGroups", "PER_CAR_FIELDS", "PER_JOINT_FIELDS"]
+__all__ = ["TrainParameters", "DimensionlessGroups", "PER_CAR_FIELDS", "PER_JOINT_FIELDS", "LARGEST_MAGNITUDE"]
 
 PER_CAR_FIELDS = ("car_length", "k_f", "k_b", "c_f", "c_b")
 PER_JOINT_FIELDS = ("k_eta", "c_eta", "k_theta", "c_theta")
 
 _INF = math.inf
+LARGEST_MAGNITUDE = 1e30
+"""Largest magnitude of a field (and smallest of a field that must be positive: its inverse).
+
+Every product the model forms (masses, inertias, stiffnesses times speeds squared, their ratios)
+then stays inside double precision; no train-like system comes near either end."""
+_BIG, _SMALL = LARGEST_MAGNITUDE, 1 / LARGEST_MAGNITUDE
 
 # (lower, upper, lower_open, upper_open, infinite_allowed) per float field.
 _RANGES: dict[str, tuple[float, float, bool, bool, bool]] = {
-    "car_length": (0.0, _INF, True, True, False),
-    "radius": (0.0, _INF, True, True, False),
-    "rho_car": (0.0, _INF, True, True, False),
+    "car_length": (_SMALL, _BIG, False, False, False),
+    "radius": (_SMALL, _BIG, False, False, False),
+    "rho_car": (_SMALL, _BIG, False, False, False),
     "beta": (0.0, 1.0, False, False, False),
-    "k_f": (0.0, _INF, False, True, False),
-    "k_b": (0.0, _INF, False, True, False),
-    "c_f": (0.0, _INF, False, True, False),
-    "c_b": (0.0, _INF, False, True, False),
-    "k_eta": (0.0, _INF, False, True, False),
-    "c_eta": (0.0, _INF, False, True, False),
-    "k_theta": (0.0, _INF, False, True, False),
-    "c_theta": (0.0, _INF, False, True, False),
-    "rho_f": (0.0, _INF, False, True, False),
-    "tunnel_radius_ratio": (1.0, _INF, True, False, True),
-    "C_N": (0.0, _INF, False, True, False),
-    "C_T": (0.0, _INF, False, True, False),
-    "C_D": (0.0, _INF, False, True, False),
-    "C_b": (0.0, _INF, False, True, False),
+    "k_f": (0.0, _BIG, False, False, False),
+    "k_b": (0.0, _BIG, False, False, False),
+    "c_f": (0.0, _BIG, False, False, False),
+    "c_b": (0.0, _BIG, False, False, False),
+    "k_eta": (0.0, _BIG, False, False, False),
+    "c_eta": (0.0, _BIG, False, False, False),
+    "k_theta": (0.0, _BIG, False, False, False),
+    "c_theta": (0.0, _BIG, False, False, False),
+    "rho_f": (0.0, _BIG, False, False, False),
+    "tunnel_radius_ratio": (1.0, _BIG, True, False, True),
+    "C_N": (0.0, _BIG, False, False, False),
+    "C_T": (0.0, _BIG, False, False, False),
+    "C_D": (0.0, _BIG, False, False, False),
+    "C_b": (0.0, _BIG, False, False, False),
     "f_n": (0.0, 1.0, False, False, False),
     "f_t": (0.0, 1.0, False, False, False),
-    "gamma": (-_INF, _INF, True, True, False),
-    "c_visc": (0.0, _INF, False, True, False),
-    "U": (0.0, _INF, False, True, False),
+    "gamma": (-_BIG, _BIG, False, False, False),
+    "c_visc": (0.0, _BIG, False, False, False),
+    "U": (0.0, _BIG, False, False, False),
 }
 
 _UNITS = {
@@ -79,7 +85,7 @@ def _check_number(name: str, value: float) -> None:
     if math.isnan(value) or (math.isinf(value) and not inf_ok):
         raise InputError(f"{name} = {value!r} is not finite; allowed range {_range_text(name)}")
     below = value <= lo if lo_open else value < lo
-    above = value >= hi if hi_open else value > hi
+    above = (value >= hi if hi_open else value > hi) and not (inf_ok and value == _INF)
     if below or above:
         raise InputError(f"{name} = {value!r} is out of range; allowed range {_range_text(name)}")
 
@@ -91,10 +97,11 @@ def _as_float(name: str, value: Any) -> float:
 
 
 def _reference_scale(name: str, value: Any, unit: str) -> float:
+    allowed = f"allowed range [{_SMALL:g}, {_BIG:g}] {unit}"
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise InputTypeError(f"{name} = {value!r} is not a number; allowed range (0, inf) {unit}")
-    if not (math.isfinite(value) and value > 0):
-        raise InputError(f"{name} = {value!r} is out of range; allowed range (0, inf) {unit}")
+        raise InputTypeError(f"{name} = {value!r} is not a number; {allowed}")
+    if not _SMALL <= value <= _BIG:
+        raise InputError(f"{name} = {value!r} is out of range; {allowed}")
     return float(value)
 
 
@@ -164,6 +171,12 @@ class DimensionlessGroups:
 @dataclass(frozen=True)
 class TrainParameters:
     """Parameters of an N-car train in SI units.
+
+    Every value is validated when the parameters are built, with a message
+    naming the field, its value and its allowed range. No field exceeds
+    `LARGEST_MAGNITUDE` (1e30) in magnitude, and a field that must be positive
+    is at least 1e-30, so that the model's products stay inside double
+    precision; ``n_cars`` is at most 1 000 000.
 
     Parameters
     ----------
@@ -532,6 +545,9 @@ class TrainParameters:
         omega0 = math.sqrt(k0 / (m0 * a))
         v0 = a * omega0
         c_scale = math.sqrt(k0 * m0 * a)
+        if not all(0 < s < math.inf for s in (omega0, v0, c_scale)):
+            raise InputError(f"k0 = {k0!r} N/m and m0 = {m0!r} kg/m give reference scales outside double "
+                             f"precision (Omega0 = {omega0:g} 1/s, V0 = {v0:g} m/s); give scales of physical size")
         return DimensionlessGroups(
             k0=k0, m0=m0, a=a, time_scale=omega0, velocity_scale=v0,
             l=self.per_car("car_length") / (2 * a),

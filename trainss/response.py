@@ -32,6 +32,7 @@ from numpy.typing import ArrayLike
 from ._arguments import check_instance, check_params
 from ._checks import car_index, force_speeds, one_of, real_points, real_scalar, time_grid
 from ._validity import end_excursion, tunnel_clearance, validity_warning
+from ._limits import MAX_PHASE, require_points
 from .errors import InputError
 from .forcing import TravellingForce, entry_times, force_signals, generalized_forces
 from .model import assemble
@@ -381,6 +382,26 @@ def _resonant_response(mats, omega: np.ndarray, phasors: np.ndarray) -> np.ndarr
     return np.array(rows)
 
 
+def _check_window(omega: float, timepts: np.ndarray, dt: float | None) -> None:
+    """Refuse a time window whose force phase omega_E t, or whose number of steps, is out of reach."""
+    if not omega * float(timepts[-1]) < MAX_PHASE:
+        raise InputError(f"timepts up to {float(timepts[-1])!r} s at omega_E = {omega:g} rad/s: the force's phase "
+                         f"beyond {MAX_PHASE:g} rad keeps no digits; give a shorter window")
+    if dt is not None:
+        require_points("the integration steps", float(timepts[-1]) / dt)
+
+
+def _force_omega(speeds: Any, wavelength: float) -> np.ndarray:
+    """omega_E = 2 pi V_E / lambda_E (rad/s), refused where it leaves double precision."""
+    speeds = np.asarray(speeds, dtype=float)
+    with np.errstate(over="ignore"):
+        omega = 2 * np.pi * speeds / wavelength
+    if not np.all(np.isfinite(omega)):
+        raise InputError(f"speeds up to {float(speeds.max())!r} m/s over lambda_E = {wavelength!r} m give a force "
+                         "frequency beyond double precision")
+    return omega
+
+
 def _resonance_reason(speed: float) -> str:
     return (f"infinite: undamped resonance at V_E = {speed:.6g} m/s (the force's frequency is a natural "
             "frequency of a train without damping)")
@@ -412,7 +433,7 @@ def steady_state(params: TrainParameters, force: TravellingForce, speeds: Any = 
     check_instance("force", force, TravellingForce, "give a trainss.TravellingForce(wavelength=...)")
     force = force.resolve(params)
     speeds = np.array([force.speed]) if speeds is None else force_speeds("speeds", speeds)
-    omega = 2 * np.pi * speeds / force.wavelength
+    omega = _force_omega(speeds, force.wavelength)
     q_hat = _resonant_response(assemble(params, without=without, sparse=True), omega,
                                generalized_forces(params, force))
     return SteadyState(speeds=speeds, omega=omega, wavelength=force.wavelength, q_hat=q_hat,
@@ -521,6 +542,8 @@ def simulate(params: TrainParameters, force: TravellingForce, timepts: Any, meth
     elif method == "rk4":
         dt = paper_time_step(params, k0)
     force = force.resolve(params)
+    stepped = method == "rk4" or (entry == "all" and params.n_cars > BANDED_SIMULATION_CARS)
+    _check_window(force.omega, timepts, (dt or paper_time_step(params, k0)) if stepped else None)
     starts = np.repeat(entry_times(params, entry), 2)
     if method == "exact" and entry == "all" and params.n_cars > BANDED_SIMULATION_CARS:
         states = _banded_states(params, force, timepts, dt or paper_time_step(params, k0), without)
@@ -615,16 +638,24 @@ def critical_speeds(params: TrainParameters, wavelengths: Any, *,
                          "per-car or per-joint tuples were given")
     wavelengths = real_points("wavelengths", wavelengths, low=0.0, low_open=True, unit="m")
     car_length = float(params.per_car("car_length")[0])
-    k = np.angle(np.exp(2j * np.pi * car_length / wavelengths))
+    with np.errstate(over="ignore"):
+        cycles = car_length / wavelengths
+    if not np.all(2 * np.pi * cycles < MAX_PHASE):
+        raise InputError(f"wavelengths = {float(wavelengths[~(2 * np.pi * cycles < MAX_PHASE)][0])!r} m is too "
+                         f"short: a phase per car beyond {MAX_PHASE:g} rad keeps no digits")
+    k = np.angle(np.exp(2j * np.pi * cycles))
     kwargs = {"without": without} if without else {}
     omega = np.asarray(dispersion(params, k, **kwargs).omega)
     real = np.where(omega.real > 0, omega.real, np.nan)
     real = np.sort(real, axis=1)
     keep = np.any(np.isfinite(real), axis=0)
     real = real[:, keep]
-    return CriticalSpeeds(wavelengths=wavelengths, wavenumber=k,
-                          speeds=real * wavelengths[:, None] / (2 * np.pi),
-                          f_hz=real / (2 * np.pi))
+    with np.errstate(over="ignore", invalid="ignore"):
+        speeds = real * wavelengths[:, None] / (2 * np.pi)
+    if np.any(np.isinf(speeds)):
+        raise InputError(f"wavelengths up to {float(wavelengths.max())!r} m give critical speeds beyond double "
+                         "precision")
+    return CriticalSpeeds(wavelengths=wavelengths, wavenumber=k, speeds=speeds, f_hz=real / (2 * np.pi))
 
 
 @dataclass(frozen=True)
@@ -838,8 +869,7 @@ def resonance_sweep(params: TrainParameters, force: TravellingForce, speeds: Any
     index = 2 * (car - 1)
 
     def amplitude(v: np.ndarray) -> np.ndarray:
-        omega = 2 * np.pi * np.asarray(v, dtype=float) / force.wavelength
-        return np.abs(_resonant_response(mats, omega, phasors)[:, index])
+        return np.abs(_resonant_response(mats, _force_omega(v, force.wavelength), phasors)[:, index])
 
     grid = np.unique(np.concatenate([speeds, _peak_clusters(critical, lo, hi)])) if refine else speeds
     amp = amplitude(grid)
@@ -871,6 +901,7 @@ def resonance_sweep(params: TrainParameters, force: TravellingForce, speeds: Any
         timepts = time_grid("timepts", timepts, equally_spaced=method == "exact")
         A, B = first_order(mats)
         dt = paper_time_step(params) if method == "rk4" else None
+        _check_window(float(_force_omega(speeds, force.wavelength).max()), timepts, dt)
         states = integrate_sinusoidal(A, B, phasors, 2 * np.pi * speeds / force.wavelength, timepts,
                                       method=method, dt=dt)
         transient_speeds = speeds

@@ -65,6 +65,8 @@ _DENSE_EIG_MAX_STATES = 64
 _ARNOLDI_MAX_RESTARTS = 2000
 # Dense chunks of `harmonic_response` hold at most this many complex entries.
 _DENSE_CHUNK_ENTRIES = 2**22
+# Entries of a dynamic stiffness beyond this leave the LU no room (its pivots and norms overflow).
+_LARGEST_ENTRY = 1e300
 
 
 def _dense(m) -> np.ndarray:
@@ -134,6 +136,14 @@ def _harmonic_inputs(mats: TrainMatrices, omega: ArrayLike, forces: ArrayLike):
     if forces.shape not in ((n_inputs,), (omega.size, n_inputs)):
         raise InputError(f"forces has shape {forces.shape}; expected ({n_inputs},) or "
                          f"(len(omega), {n_inputs}) = ({omega.size}, {n_inputs})")
+    if not np.all(np.isfinite(forces)):
+        raise InputError("forces are not finite; allowed: finite complex phasors")
+    sizes = [float(abs(m).max()) if m.shape[0] else 0.0 for m in (mats.M, mats.C, mats.K)]
+    with np.errstate(over="ignore"):
+        too_fast = ~(omega * omega * sizes[0] + np.abs(omega) * sizes[1] + sizes[2] < _LARGEST_ENTRY)
+    if too_fast.any():
+        raise InputError(f"omega = {float(omega[too_fast][0])!r} rad/s is too large for these matrices: "
+                         "K - omega^2 M + i omega C overflows double precision")
     require_memory(f"a harmonic solve of {n} coordinates at {omega.size} frequencies",
                    banded_bytes(n // 2, omega.size))
     return n, omega, forces

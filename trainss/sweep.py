@@ -71,6 +71,8 @@ def _check_sweep(params: TrainParameters, sweep: Mapping[str, Any]) -> dict[str,
     for name, values in sweep.items():
         parameter_field("sweep field", name, params.field_names())
         array = monotonic_grid(f"sweep[{name!r}]", values, integer=name == "n_cars")
+        for end in (array.min(), array.max()):  # every field's range is an interval: its ends validate it
+            params.replace(**{name: int(end) if name == "n_cars" else float(end)})
         axes[name] = array.astype(np.int32) if name == "n_cars" else array
     return axes
 

@@ -621,7 +621,10 @@ def wavenumbers(params: TrainParameters, omega: ArrayLike, *, without: Iterable[
     eye, zero = np.eye(2), np.zeros((2, 2))
     k = np.empty((omega.size, 4), dtype=complex)
     for n, w in enumerate(omega):
-        middle = K_0 - w**2 * M + 1j * w * C
+        with np.errstate(over="ignore", invalid="ignore"):
+            middle = K_0 - w**2 * M + 1j * w * C
+        if not np.all(np.isfinite(middle)):
+            raise InputError(f"omega[{n}] = {w!r} rad/s is too large: omega^2 M overflows double precision")
         lhs = np.block([[zero, eye], [-(K_minus + 1j * w * C_minus), -middle]])
         rhs = np.block([[eye, zero], [zero, K_plus + 1j * w * C_plus]])
         (alpha, beta) = scipy.linalg.eig(lhs, rhs, right=False, homogeneous_eigvals=True)
