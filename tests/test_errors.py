@@ -71,7 +71,8 @@ def test_every_public_function_taking_a_train_checks_its_type():
     import inspect
 
     checked = []
-    for module in ("model", "plant", "stability", "waves", "forcing", "response", "sweep", "design"):
+    for module in ("model", "plant", "stability", "waves", "forcing", "response", "sweep", "design", "buffeting",
+                   "active", "norms", "comfort"):
         module = importlib.import_module(f"trainss.{module}")
         for name in module.__all__:
             function = getattr(module, name)
@@ -149,4 +150,6 @@ def test_design_dampers_against_a_zero_force_is_bad_input_not_a_division_by_zero
     status = main(["design-dampers", "--preset", "sakuma2008-table1-vacuum", "--vars", "c_f", "--budget", "none",
                    "--starts", "1"])
     err = capsys.readouterr().err
-    assert status == 2 and err.count("\n") == 1 and "force is zero" in err and "rho_f = 0" in err
+    assert status == 2 and err.count("\n") == 1 and ("U = 0" in err or "rho_f = 0" in err), err
+    with pytest.raises(InputError, match=r"the travelling force is zero .* rho_f = 0 kg/m\^3, U = 0 m/s"):
+        trainss.design_dampers(preset("sakuma2008-table1-vacuum"), None, ["c_f"], budget=None, starts=1)

@@ -14,7 +14,7 @@ from .parameters import TrainParameters
 __all__ = ["check_instance", "check_params"]
 
 
-def check_instance(name: str, value: Any, kind: type, hint: str = "") -> Any:
+def check_instance(name: str, value: Any, kind: type | tuple[type, ...], hint: str = "") -> Any:
     """``value`` if it is a ``kind``, else `trainss.InputTypeError` naming ``name``.
 
     Examples
@@ -28,7 +28,8 @@ def check_instance(name: str, value: Any, kind: type, hint: str = "") -> Any:
     trainss.errors.InputTypeError: count = '3' is not a int
     """
     if not isinstance(value, kind):
-        raise InputTypeError(f"{name} = {value!r} is not a {kind.__name__}{'; ' + hint if hint else ''}")
+        names = " or ".join(k.__name__ for k in (kind if isinstance(kind, tuple) else (kind,)))
+        raise InputTypeError(f"{name} = {value!r} is not a {names}{'; ' + hint if hint else ''}")
     return value
 
 

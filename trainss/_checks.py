@@ -20,8 +20,8 @@ No check reorders or drops values. The kinds of arrays and their checks:
   `nonnegative_values`.
 
 Scalars: `real_scalar` (an interval, open or closed at either end),
-`positive_int` (counts), `car_index`, `one_of` (a choice among names),
-`parameter_field` (a `TrainParameters` field name). Term
+`positive_int` (counts), `car_index` (and `car_list`, distinct cars), `one_of` (a choice among
+names), `parameter_field` (a `TrainParameters` field name). Term
 groups are checked by `trainss.model.resolve_terms`, the model's own list.
 """
 
@@ -34,7 +34,8 @@ import numpy as np
 
 from .errors import InputError, InputTypeError
 
-__all__ = ["real_scalar", "positive_int", "car_index", "one_of", "parameter_field", "real_points",
+__all__ = ["outside", "real_scalar", "positive_int", "car_index", "car_list", "one_of", "parameter_field",
+           "real_points",
            "force_speeds",
            "increasing_grid",
            "monotonic_grid", "speed_scan", "nonnegative_values", "equally_spaced_times", "time_grid"]
@@ -50,6 +51,35 @@ def _interval(low: float, high: float, low_open: bool, high_open: bool) -> str:
 
 def _allowed(low: float, high: float, low_open: bool, high_open: bool, unit: str) -> str:
     return f"allowed range {_interval(low, high, low_open, high_open)}{' ' + unit if unit else ''}"
+
+
+def outside(value: Any, low: float, high: float, low_open: bool = False, high_open: bool = False) -> Any:
+    """True where ``value`` lies outside [low, high] (open ends as flagged).
+
+    The one interval test of the package's checks (`real_scalar`,
+    `real_points` and the fields of `trainss.TrainParameters`, which word
+    their messages their own way).
+
+    Parameters
+    ----------
+    value : float or ndarray
+        The number(s) (not NaN); an array gives an array of bool.
+    low, high : float
+        Ends of the interval.
+    low_open, high_open : bool
+        Exclude ``low`` (``high``) itself.
+
+    Returns
+    -------
+    bool or ndarray of bool
+
+    Examples
+    --------
+    >>> from trainss._checks import outside
+    >>> outside(0.0, 0.0, 1.0), outside(0.0, 0.0, 1.0, low_open=True)
+    (False, True)
+    """
+    return (value <= low if low_open else value < low) | (value >= high if high_open else value > high)
 
 
 def real_scalar(name: str, value: Any, *, low: float = -math.inf, high: float = math.inf,
@@ -101,9 +131,7 @@ def real_scalar(name: str, value: Any, *, low: float = -math.inf, high: float = 
     value = float(value)
     if math.isnan(value) or (math.isinf(value) and not allow_inf):
         raise InputError(f"{name} = {value!r} is out of range; {where}")
-    too_low = value <= low if low_open else value < low
-    too_high = value >= high if high_open else value > high
-    if too_low or too_high:
+    if outside(value, low, high, low_open, high_open):
         raise InputError(f"{name} = {value!r} is out of range; {where}")
     return value
 
@@ -303,9 +331,9 @@ def real_points(name: str, values: Any, *, low: float = -math.inf, high: float =
     if not finite.all():
         i = int(np.argmin(finite))
         raise InputError(f"{name}[{i}] = {float(array[i])!r} is not finite; {where}")
-    outside = ((array <= low) if low_open else (array < low)) | ((array >= high) if high_open else (array > high))
-    if outside.any():
-        i = int(np.argmax(outside))
+    beyond = outside(array, low, high, low_open, high_open)
+    if beyond.any():
+        i = int(np.argmax(beyond))
         raise InputError(f"{name}[{i}] = {float(array[i])!r} is out of range; {where}")
     return array
 
@@ -567,3 +595,40 @@ def time_grid(name: str, timepts: Any, *, equally_spaced: bool = False) -> np.nd
     if equally_spaced:
         equally_spaced_times(name, timepts)
     return timepts
+
+
+def car_list(name: str, value: Any, n_cars: int) -> list[int]:
+    """Distinct car numbers 1..N, ascending (``None``: every car).
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the message.
+    value : iterable of int or None
+        The cars.
+    n_cars : int
+        Number of cars N of the train.
+
+    Returns
+    -------
+    list of int
+
+    Examples
+    --------
+    >>> from trainss._checks import car_list
+    >>> car_list("actuators", (5, 1), 5)
+    [1, 5]
+    >>> car_list("actuators", [6], 5)
+    Traceback (most recent call last):
+    ...
+    trainss.errors.InputError: actuators entry = 6 is out of range; allowed range: integers 1..5
+    """
+    if value is None:
+        return list(range(1, n_cars + 1))
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__"):
+        raise InputTypeError(f"{name} = {value!r} is not an iterable of car numbers; allowed: integers 1..{n_cars}")
+    cars = [car_index(f"{name} entry", car, n_cars) for car in value]
+    if not cars or len(set(cars)) != len(cars):
+        raise InputError(f"{name} = {value!r} must name at least one car, each once; "
+                         f"allowed: integers 1..{n_cars}")
+    return sorted(cars)

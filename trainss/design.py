@@ -27,6 +27,16 @@ margin's status: a violating point is never returned as an optimum.
 Budget: the sum of every designed damper in N s/m, a rotational coupler damper
 counting as c_theta / l*^2 (the translational damper at lever arm l*, the mean
 half-length of the two cars it joins, that gives the same moment).
+
+Comfort: ``objective="comfort"`` minimises, in the same epigraph form, the
+largest W_d-weighted RMS floor acceleration (m/s^2) of every car (or of one
+``car``) at its floor points under random buffeting (`trainss.BuffetingForce`,
+frozen field) over a range of *train* speeds. Each speed's mean square is the
+quadrature of `trainss.comfort_quadrature` (the frequency grid of
+`trainss.buffeting_response`), one real-form solve per node; the optimum is
+checked against `buffeting_response` itself (the numpy path) and, where the two
+differ, the nodes are rebuilt for the optimum's train and the NLP solved again.
+The stability margin is imposed at every design speed.
 """
 
 from __future__ import annotations
@@ -36,15 +46,17 @@ import inspect
 import math
 import time
 from dataclasses import dataclass, field
+from types import MappingProxyType
 from typing import Any, Mapping, Sequence
 
 import numpy as np
 import scipy.linalg
 
 from ._arguments import check_instance, check_params
-from ._checks import (force_speeds, increasing_grid, monotonic_grid, one_of, positive_int, real_points,
+from ._checks import (car_index, force_speeds, increasing_grid, monotonic_grid, one_of, positive_int, real_points,
                       real_scalar)
 from ._limits import design_bytes, require_memory, require_points
+from .buffeting import BuffetingForce, buffeting_response, comfort_quadrature, simulate_buffeting
 from .errors import InputError, InputTypeError
 from .forcing import TravellingForce, generalized_forces
 from .model import TrainMatrices, assemble
@@ -55,7 +67,7 @@ from .solvers import harmonic_response
 from .stability import eigen_loci
 from .waves import bands
 
-__all__ = ["DAMPERS", "LAYOUTS", "OBJECTIVES", "REFERENCE_DAMPING", "DesignError",
+__all__ = ["DAMPERS", "LAYOUTS", "OBJECTIVES", "TIES", "BAND_CENTRES", "REFERENCE_DAMPING", "DesignError",
            "DamperProblem", "DamperDesign", "Verification", "ParetoFront", "damper_problem",
            "design_dampers", "verify_design", "pareto_front", "damper_locus", "design_band"]
 
@@ -65,7 +77,11 @@ DAMPERS = ("c_f", "c_b", "c_eta", "c_theta")
 LAYOUTS = ("uniform", "individual")
 """One value for the whole train, or one per car (c_f, c_b) or joint (c_eta, c_theta)."""
 
-OBJECTIVES = ("peak", "h2")
+TIES = ("none", "car", "mirror")
+"""Equal dampers for a train that runs both ways: none; c_f = c_b on every car; or the train
+symmetric about its middle (c_f of car j = c_b of car N + 1 - j, joint j = joint N - j)."""
+
+OBJECTIVES = ("peak", "h2", "comfort")
 
 FORMULATIONS = ("auto", "reduced", "simultaneous")
 
@@ -82,6 +98,9 @@ _MAX_REFINEMENTS = 4
 _REFINE_RTOL = 1e-3
 _FINE_SPEEDS = 201
 _VERIFY_RTOL = 1e-2
+_COMFORT_FINE_SPEEDS = 41
+_COMFORT_GRID_DENSITY = 0.5
+_COMFORT_RECORD_S = 600.0
 
 
 class DesignError(RuntimeError):
@@ -89,6 +108,13 @@ class DesignError(RuntimeError):
 
     ``statuses`` holds one status per start: IPOPT's return status, or
     ``"stability margin violated"`` when the cutting planes did not restore it.
+
+    Parameters
+    ----------
+    message : str
+        What failed.
+    statuses : sequence of str
+        One status per start, as above.
 
     Examples
     --------
@@ -106,30 +132,80 @@ class DesignError(RuntimeError):
         self.statuses = tuple(statuses)
 
 
-def design_band(params: TrainParameters, band: float = 0.1, n_speeds: int = 11) -> np.ndarray:
-    """Force speeds c_ph,min (1 - band) ... c_ph,min (1 + band), m/s.
+BAND_CENTRES = ("undamped", "damped")
+"""Where `design_band` centres the band: c_ph,min without dampers, or the damped train's peak."""
 
-    c_ph,min is Mode 1's minimum phase velocity (waves toward the tail,
-    `trainss.waves.bands`) of the infinite train with these cars and flow but
-    without mechanical dampers: the free waves the force resonates with. So
-    the band does not move with the dampers being designed (with Table 2's
-    dampers, Re(omega) of its heavily damped waves would give 31.4 m/s
-    instead of 35.3 m/s).
+
+def design_band(params: TrainParameters, band: float = 0.1, n_speeds: int = 11, *,
+                around: str = "undamped", force: TravellingForce | None = None) -> np.ndarray:
+    """Force speeds centre (1 - band) ... centre (1 + band), m/s.
+
+    ``around="undamped"`` (default): the centre is c_ph,min, Mode 1's minimum
+    phase velocity (waves toward the tail, `trainss.waves.bands`) of the
+    infinite train with these cars and flow but without mechanical dampers:
+    the free waves the force resonates with, a centre that does not move with
+    the dampers being designed. A damped train's largest response can lie
+    well away from it (Table 2, lambda_E = 50 m: 26.3 m/s against the band
+    31.8-38.9 m/s); ``around="damped"`` centres the band on the speed of the
+    largest car amplitude of ``params`` itself (with its dampers) under
+    ``force`` (default lambda_E = 2 l_car), found on a grid of 2001 speeds
+    from 0.2 to 2 c_ph,min.
+
+    Parameters
+    ----------
+    params : TrainParameters
+        The train.
+    band : float
+        Relative half-width, (0, 1).
+    n_speeds : int
+        Number of speeds (>= 2).
+    around : {"undamped", "damped"}
+        The band's centre (see above).
+    force : TravellingForce, optional
+        The force of ``"damped"`` (its wavelength and C_E).
+
+    Returns
+    -------
+    ndarray
+
+    Parameters
+    ----------
+    params : TrainParameters
+        The train (identical cars).
+    band : float
+        Relative half-width of the band, in (0, 1).
+    n_speeds : int
+        Number of equally spaced speeds (>= 2).
+
+    Returns
+    -------
+    ndarray, shape (n_speeds,)
+        Force speeds, m/s, increasing.
 
     Examples
     --------
-    >>> from trainss import design_band, preset
+    >>> from trainss import TravellingForce, design_band, preset
     >>> speeds = design_band(preset("sakuma2008-table2"), n_speeds=3)
     >>> [round(float(v), 2) for v in speeds]
     [31.81, 35.35, 38.88]
+    >>> damped = design_band(preset("sakuma2008-table2"), n_speeds=3, around="damped",
+    ...                      force=TravellingForce(wavelength=50.0))
+    >>> round(float(damped[1]), 1)
+    26.3
     """
     check_params(params)
     band = real_scalar("band", band, low=0.0, high=1.0, low_open=True, high_open=True)
     n_speeds = positive_int("n_speeds", n_speeds, 2)
+    around = one_of("around", around, BAND_CENTRES)
     require_points("n_speeds", n_speeds)
     undamped = params.replace(c_f=0.0, c_b=0.0, c_eta=0.0, c_theta=0.0)
-    c_min = bands(undamped).bands[0].cph_min_mps
-    return c_min * np.linspace(1 - band, 1 + band, n_speeds)
+    centre = bands(undamped).bands[0].cph_min_mps
+    if around == "damped":
+        force = TravellingForce(wavelength=2 * float(np.mean(params.per_car("car_length")))) \
+            if force is None else force
+        scan = centre * np.linspace(0.2, 2.0, 2001)
+        centre = float(scan[np.argmax(_numpy_amplitudes(params, force, scan, 0.0).max(axis=1))])
+    return centre * np.linspace(1 - band, 1 + band, n_speeds)
 
 
 # ---- the decision vector ------------------------------------------------------------------
@@ -191,6 +267,34 @@ def _blocks(params: TrainParameters, variables: Sequence[str], layout) -> tuple[
     return tuple(blocks)
 
 
+def _tie_pairs(params: TrainParameters, blocks: Sequence[_Block], ties: str) -> tuple:
+    """(i, j, r): decision variables tied by x_i = r x_j (equal SI values)."""
+    ties = one_of("ties", ties, TIES)
+    if ties == "none":
+        return ()
+    named = {b.name: b for b in blocks}
+    front, back = named.get("c_f"), named.get("c_b")
+    if ties == "car" or front is not None or back is not None:
+        if front is None or back is None:
+            raise InputError(f"ties = {ties!r} ties c_f to c_b: both must be design variables, got "
+                             f"{tuple(named)}")
+        if front.layout != back.layout:
+            raise InputError(f"ties = {ties!r} needs c_f and c_b in the same layout, got {front.layout!r} "
+                             f"and {back.layout!r}")
+    pairs = []
+    if front is not None:
+        mirrored = ties == "mirror" and front.layout == "individual"
+        pairs += [(front.start + k, back.start + (front.count - 1 - k if mirrored else k))
+                  for k in range(front.count)]
+    if ties == "mirror":
+        for name in ("c_eta", "c_theta"):
+            b = named.get(name)
+            if b is not None and b.layout == "individual":
+                pairs += [(b.start + k, b.start + b.count - 1 - k) for k in range(b.count // 2)]
+    scales = np.concatenate([b.scale for b in blocks])
+    return tuple((i, j, float(scales[j] / scales[i])) for i, j in pairs)
+
+
 def _budget_of(blocks: Sequence[_Block], values: Mapping[str, Any]) -> float:
     total = 0.0
     for b in blocks:
@@ -222,7 +326,8 @@ class DamperProblem:
     band_mps : tuple of float
         The band of speeds that the design covers (lowest, highest), m/s.
     objective : str
-        ``"peak"`` or ``"h2"``.
+        ``"peak"``, ``"h2"`` or ``"comfort"`` (then ``force`` is a
+        `trainss.BuffetingForce` and ``speeds_mps`` are train speeds).
     yaw_weight : float
         Length (m) that weights yaw in a car's amplitude,
         sqrt(|y|^2 + (yaw_weight |alpha|)^2).
@@ -235,6 +340,10 @@ class DamperProblem:
     h2_inputs, h2_outputs : tuple of str
         Plant input groups (``"Fy"``, ``"Mz"``) and output groups
         (``"y"``, ``"alpha"``) of the H2 objective.
+    car : int or None
+        The car whose comfort is minimised (None: the worst car).
+    ties : str
+        One of `TIES`; the tied decision variables are ``_ties``.
 
     Examples
     --------
@@ -258,8 +367,11 @@ class DamperProblem:
     sigma: float
     h2_inputs: tuple[str, ...]
     h2_outputs: tuple[str, ...]
+    car: int | None = None
+    ties: str = "none"
     _blocks: tuple = field(repr=False, compare=False, default=())
-    _functions: dict = field(repr=False, compare=False, default_factory=dict)
+    _ties: tuple = field(repr=False, compare=False, default=())
+    _functions: Mapping = field(repr=False, compare=False, default_factory=lambda: MappingProxyType({}))
 
     # -- conversions
     @property
@@ -297,6 +409,12 @@ class DamperProblem:
     def to_vector(self, values: Mapping[str, Any]) -> np.ndarray:
         """Scaled decision vector of a dict of SI values.
 
+        Parameters
+        ----------
+        values : mapping
+            Damper values by design variable, SI (N s/m; N m s/rad for
+            ``c_theta``): one number (uniform) or one per car or joint.
+
         Examples
         --------
         >>> from trainss import TravellingForce, damper_problem, preset
@@ -319,6 +437,11 @@ class DamperProblem:
     def to_values(self, x: Any) -> dict:
         """Dict of SI values of a scaled decision vector.
 
+        Parameters
+        ----------
+        x : array_like
+            The scaled decision vector (each element over its variable's scale).
+
         Examples
         --------
         >>> from trainss import TravellingForce, damper_problem, preset
@@ -339,6 +462,12 @@ class DamperProblem:
 
         Negative round-off is clipped to 0.
 
+        Parameters
+        ----------
+        values : mapping
+            Damper values by design variable, SI (N s/m; N m s/rad for
+            ``c_theta``): one number (uniform) or one per car or joint.
+
         Examples
         --------
         >>> from trainss import TravellingForce, damper_problem, preset
@@ -354,6 +483,12 @@ class DamperProblem:
     def budget_used(self, values: Mapping[str, Any]) -> float:
         """Equivalent total damping of ``values``, N s/m.
 
+        Parameters
+        ----------
+        values : mapping
+            Damper values by design variable, SI (N s/m; N m s/rad for
+            ``c_theta``): one number (uniform) or one per car or joint.
+
         Examples
         --------
         >>> from trainss import TravellingForce, damper_problem, preset
@@ -368,6 +503,12 @@ class DamperProblem:
     def amplitudes(self, values: Mapping[str, Any]) -> np.ndarray:
         """Car amplitudes (n_speeds, N), m, from the CasADi expressions.
 
+        Parameters
+        ----------
+        values : mapping
+            Damper values by design variable, SI (N s/m; N m s/rad for
+            ``c_theta``): one number (uniform) or one per car or joint.
+
         Examples
         --------
         >>> from trainss import TravellingForce, damper_problem, preset
@@ -377,13 +518,20 @@ class DamperProblem:
         (2, 2)
         """
         amp2 = np.asarray(self._functions["amp2"](self.to_vector(values))).ravel()
-        return np.sqrt(np.maximum(amp2, 0.0)).reshape(self.speeds_mps.size, self.params.n_cars) \
-            * self._functions["amp_ref"]
+        return np.sqrt(np.maximum(amp2, 0.0)).reshape(self.speeds_mps.size, -1) * self._functions["amp_ref"]
 
     def amplitudes_numpy(self, values: Mapping[str, Any], speeds: Any = None) -> np.ndarray:
         """Car amplitudes (n_speeds, N), m, from numpy steady states.
 
         ``speeds`` (m/s) replaces the design grid.
+
+        Parameters
+        ----------
+        values : mapping
+            Damper values by design variable, SI (N s/m; N m s/rad for
+            ``c_theta``): one number (uniform) or one per car or joint.
+        speeds : array_like, optional
+            Force speeds V_E, m/s (default: the design grid ``speeds_mps``).
 
         Examples
         --------
@@ -396,12 +544,24 @@ class DamperProblem:
         True
         """
         speeds = self.speeds_mps if speeds is None else force_speeds("speeds", speeds)
+        if self.objective == "comfort":
+            a_wd = buffeting_response(self.train(values), self.force, speeds, keep_psd=False).a_wd_rms_mps2
+            return a_wd[:, self._comfort_cars()].reshape(speeds.size, -1)
         return _numpy_amplitudes(self.train(values), self.force, speeds, self.yaw_weight)
+
+    def _comfort_cars(self) -> np.ndarray:
+        return np.arange(self.params.n_cars) if self.car is None else np.array([self.car - 1])
 
     def h2(self, values: Mapping[str, Any]) -> float:
         """H2 norm from the chosen inputs to the outputs (CasADi).
 
         In m / (N s^(1/2)) for forces to lateral displacements.
+
+        Parameters
+        ----------
+        values : mapping
+            Damper values by design variable, SI (N s/m; N m s/rad for
+            ``c_theta``): one number (uniform) or one per car or joint.
 
         Examples
         --------
@@ -415,16 +575,23 @@ class DamperProblem:
         >>> bool(abs(prob.h2(v) / ref - 1) < 1e-8)
         True
         """
-        if "h2sq" not in self._functions:
+        functions = self._functions
+        if "h2sq" not in functions:  # a problem of another objective: built for this call (it is frozen)
             if self.params.n_cars > H2_MAX_CARS:
                 raise InputError(f"n_cars = {self.params.n_cars} is out of range for the H2 norm; allowed "
                                  f"range 1..{H2_MAX_CARS} (the Lyapunov solve has (4N)^2 unknowns)")
-            self._functions.update(_h2_functions(self))
-        h2sq = float(self._functions["h2sq"](self.to_vector(values)))
-        return math.sqrt(max(h2sq, 0.0)) * self._functions["h2_ref"]
+            functions = _h2_functions(self)
+        h2sq = float(functions["h2sq"](self.to_vector(values)))
+        return math.sqrt(max(h2sq, 0.0)) * functions["h2_ref"]
 
     def spectral_abscissa(self, values: Mapping[str, Any]) -> float:
         """Largest real part of the eigenvalues, 1/s (numpy).
+
+        Parameters
+        ----------
+        values : mapping
+            Damper values by design variable, SI (N s/m; N m s/rad for
+            ``c_theta``): one number (uniform) or one per car or joint.
 
         Examples
         --------
@@ -434,8 +601,15 @@ class DamperProblem:
         >>> round(prob.spectral_abscissa(prob.baseline_values()), 3)
         -2.034
         """
-        A, _ = first_order(assemble(self.train(values)))
-        return float(np.max(scipy.linalg.eigvals(A).real))
+        return max(float(np.max(scipy.linalg.eigvals(first_order(assemble(train))[0]).real))
+                   for train in self._margin_trains(values))
+
+    def _margin_trains(self, values: Mapping[str, Any]) -> list[TrainParameters]:
+        """The trains that must meet the stability margin: every design speed for ``"comfort"``."""
+        train = self.train(values)
+        if self.objective != "comfort":
+            return [train]
+        return [train.replace(U=float(U)) for U in self.speeds_mps]
 
     def _with_speeds(self, speeds: Any) -> "DamperProblem":
         """The same problem on another grid of force speeds."""
@@ -444,7 +618,8 @@ class DamperProblem:
                               bounds=self.bounds, budget=self.budget, sigma=self.sigma,
                               objective=self.objective, yaw_weight=self.yaw_weight,
                               speeds=speeds, band_mps=self.band_mps,
-                              h2_inputs=self.h2_inputs, h2_outputs=self.h2_outputs)
+                              h2_inputs=self.h2_inputs, h2_outputs=self.h2_outputs, car=self.car,
+                              ties=self.ties)
 
 
 def _squared_amplitudes(q, n: int, yaw_weight: float):
@@ -538,18 +713,101 @@ def _h2_functions(problem: DamperProblem) -> dict:
     return {"h2sq": ca.Function("h2sq", [x], [h2sq / ref**2]), "h2_ref": ref}
 
 
+def _comfort_functions(problem: DamperProblem, nodes_from: TrainParameters,
+                       density: float = _COMFORT_GRID_DENSITY) -> dict:
+    """Squared W_d-weighted RMS of the chosen cars' floor points at every train speed (CasADi),
+    on the quadrature nodes of ``nodes_from``'s modes."""
+    import casadi as ca
+
+    quad = comfort_quadrature(nodes_from, problem.force, problem.speeds_mps, grid_density=density)
+    cars = problem._comfort_cars()
+    ref = float(quad.a_wd_rms(problem.params)[:, cars].max()) or 1.0
+    n = 2 * problem.params.n_cars
+    zeta = quad.position_zeta_m[:, cars]                     # (P, n_chosen)
+    x = ca.MX.sym("x", problem.size)
+    squares = []
+    for U, omega, phasors, weights in zip(quad.speeds_mps, quad.omega, quad.phasors, quad.weights):
+        at_speed = dataclasses.replace(problem, params=problem.params.replace(U=float(U)))
+        C_fun, M, K, _ = _symbolic_damping(at_speed)
+        C = C_fun(x)
+        total = 0
+        for w, f, weight in zip(omega, phasors, weights / ref**2):
+            q = ca.solve(_real_form(ca.DM(K - w**2 * M), w, C), ca.DM(np.concatenate([f.real, f.imag])),
+                         _LINEAR_SOLVER)
+            y_r, a_r, y_i, a_i = (q[start:stop:2][cars.tolist()]
+                                  for start, stop in ((0, n), (1, n), (n, 2 * n), (n + 1, 2 * n)))
+            floor = [(y_r + ca.DM(z) * a_r) ** 2 + (y_i + ca.DM(z) * a_i) ** 2 for z in zeta]
+            total = total + weight * ca.horzcat(*floor)       # (n_chosen, P): car-major like numpy
+        squares.append(ca.vec(total.T))
+    return {"amp2": ca.Function("amp2", [x], [ca.vertcat(*squares)]), "amp_ref": ref, "quadrature": quad}
+
+
+def _comfort_refined(problem: DamperProblem, values: Mapping[str, Any], fine: np.ndarray):
+    """The comfort problem with nodes for ``values``' train and the fine grid's worst speed added,
+    or None when the quadrature and the design speeds already give the converged worst case."""
+    exact_fine = problem.amplitudes_numpy(values, fine).max(axis=1)
+    exact_grid = problem.amplitudes_numpy(values).max()
+    approx = problem.amplitudes(values).max()
+    if abs(approx / exact_grid - 1) <= _REFINE_RTOL * 5 and exact_fine.max() <= exact_grid * (1 + _REFINE_RTOL):
+        return None
+    speeds = problem.speeds_mps
+    if exact_fine.max() > exact_grid * (1 + _REFINE_RTOL):
+        speeds = np.unique(np.append(speeds, fine[np.argmax(exact_fine)]))
+    refined = problem._with_speeds(speeds)
+    return _with_functions(refined, _comfort_functions(refined, problem.train(values), density=1.0))
+
+
 def damper_problem(params: TrainParameters, force: TravellingForce | None = None,
                    variables: Sequence[str] | str = DAMPERS, *, layout: str | Mapping[str, str] = "uniform",
                    bounds: Mapping[str, tuple[float, float]] | None = None,
                    budget: float | str | None = "baseline", sigma: float = 0.1,
                    objective: str = "peak", yaw_weight: float = 0.0, speeds: Any = None,
                    band: float = 0.1, n_speeds: int = 11, band_mps: tuple[float, float] | None = None,
-                   h2_inputs: Sequence[str] = ("Fy",), h2_outputs: Sequence[str] = ("y",)) -> DamperProblem:
+                   h2_inputs: Sequence[str] = ("Fy",), h2_outputs: Sequence[str] = ("y",),
+                   car: int | None = None, ties: str = "none") -> DamperProblem:
     """Set up a damper design problem (validated, CasADi built).
 
-    Parameters are those of `design_dampers`. ``band_mps`` overrides the
-    band (lowest, highest speed) that verification covers; by default it
-    spans ``speeds``.
+    Parameters
+    ----------
+    params : TrainParameters
+        The baseline train.
+    force : TravellingForce, optional
+        Wavelength and C_E of the force (default lambda_E = 2 l_car).
+    variables : sequence of str or str
+        Design variables, a subset of `DAMPERS`.
+    layout : str or mapping
+        ``"uniform"`` or ``"individual"``, for all or per variable.
+    bounds : mapping, optional
+        ``{name: (lower, upper)}`` in SI.
+    budget : float, "baseline" or None
+        Total equivalent damping, N s/m.
+    sigma : float
+        Stability margin, 1/s.
+    objective : {"peak", "h2"}
+        The objective.
+    yaw_weight : float
+        Length (m) weighting yaw in a car's amplitude.
+    speeds : array_like, optional
+        Force speeds of the design grid, m/s, strictly increasing.
+    band, n_speeds : float, int
+        The default grid, `design_band`.
+    band_mps : tuple of float, optional
+        The band (lowest, highest speed) that verification covers; by
+        default it spans ``speeds``.
+    h2_inputs, h2_outputs : sequence of str
+        Input and output groups of the H2 objective.
+    car : int, optional
+        ``"comfort"`` only: the car (1..N) whose comfort is minimised
+        (default: the worst car's).
+    ties : {"none", "car", "mirror"}
+        Tied dampers: c_f = c_b on every car, or a train symmetric about its
+        middle.
+
+    All are as in `design_dampers`, which explains them in full.
+
+    Returns
+    -------
+    DamperProblem
 
     Examples
     --------
@@ -564,9 +822,11 @@ def damper_problem(params: TrainParameters, force: TravellingForce | None = None
     """
     check_params(params)
     if force is not None:
-        check_instance("force", force, TravellingForce, "give a trainss.TravellingForce(wavelength=...)")
+        check_instance("force", force, (TravellingForce, BuffetingForce),
+                       "give a trainss.TravellingForce(wavelength=...) or a trainss.BuffetingForce")
     blocks = _blocks(params, variables, layout)
     variables = tuple(b.name for b in blocks)
+    tie_pairs = _tie_pairs(params, blocks, ties)
     one_of("objective", objective, OBJECTIVES)
     if objective == "h2" and params.n_cars > H2_MAX_CARS:
         raise InputError(f"n_cars = {params.n_cars} is out of range for objective='h2'; allowed "
@@ -577,26 +837,40 @@ def damper_problem(params: TrainParameters, force: TravellingForce | None = None
             raise InputError(f"{name} = {groups!r} is not valid; choose a non-empty subset of {valid}")
     yaw_weight = real_scalar("yaw_weight", yaw_weight, low=0.0, high=LARGEST_MAGNITUDE, unit="m")
     sigma = real_scalar("sigma", sigma, low=0.0, unit="1/s")
-    force = TravellingForce(wavelength=2 * float(np.mean(params.per_car("car_length")))) \
-        if force is None else force
-    if not isinstance(force, TravellingForce) or force.wavelength is None:
-        raise InputError(f"force = {force!r} must be a TravellingForce with a wavelength")
-    if objective == "peak" and force.amplitude(params) == 0:
-        raise InputError(f"the travelling force is zero (F_E = C_E rho_f a U^2/2 with C_E = {force.C_E:g}, "
-                         f"rho_f = {params.rho_f:g} kg/m^3, U = {params.U:g} m/s), so every design has a "
-                         "zero peak: give a train in air (rho_f > 0) moving at U > 0, and C_E > 0")
-    speeds = design_band(params, band, n_speeds) if speeds is None else speeds
-    speeds = increasing_grid("speeds", speeds, low=0.0, low_open=True, unit="m/s")
+    if car is not None:
+        if objective != "comfort":
+            raise InputError(f"car = {car!r} is for objective = 'comfort'; objective = {objective!r} takes none")
+        car = car_index("car", car, params.n_cars)
+    if objective == "comfort":
+        force = BuffetingForce() if force is None else force
+        if not isinstance(force, BuffetingForce) or force.coherence != "frozen":
+            raise InputError(f"force = {force!r}: objective = 'comfort' needs a BuffetingForce with the "
+                             "frozen field")
+        speeds = params.U * np.linspace(0.6, 1.0, 5) if speeds is None else speeds
+        speeds = increasing_grid("speeds", speeds, low=0.0, low_open=True, unit="m/s")
+        # the result's train runs at the highest design speed; the margin holds at every one
+        params = params.replace(U=float(speeds[-1]))
+    else:
+        force = TravellingForce(wavelength=2 * float(np.mean(params.per_car("car_length")))) \
+            if force is None else force
+        if not isinstance(force, TravellingForce) or force.wavelength is None:
+            raise InputError(f"force = {force!r} must be a TravellingForce with a wavelength")
+        if objective == "peak" and force.amplitude(params) == 0:
+            raise InputError(f"the travelling force is zero (F_E = C_E rho_f a U^2/2 with C_E = {force.C_E:g}, "
+                             f"rho_f = {params.rho_f:g} kg/m^3, U = {params.U:g} m/s), so every design has a "
+                             "zero peak: give a train in air (rho_f > 0) moving at U > 0, and C_E > 0")
+        speeds = design_band(params, band, n_speeds) if speeds is None else speeds
+        speeds = increasing_grid("speeds", speeds, low=0.0, low_open=True, unit="m/s")
+        if objective == "peak":
+            with np.errstate(over="ignore"):
+                squares = steady_state(params, force, speeds).y_amplitude ** 2
+            if not (np.all(np.isfinite(squares)) and np.all(squares > 0)):
+                raise InputError(f"the force is out of reach of the design: the squared amplitudes of its "
+                                 f"objective leave double precision (F_E = {force.amplitude(params):g} N/m)")
+        force = dataclasses.replace(force, speed=float(speeds[0]), frequency=None, strouhal=None,
+                                    speed_ratio=None)
     require_memory(f"a damper design of a {params.n_cars}-car train at {speeds.size} force speeds",
                    design_bytes(params.n_cars, speeds.size))
-    if objective == "peak":
-        with np.errstate(over="ignore"):
-            squares = steady_state(params, force, speeds).y_amplitude ** 2
-        if not (np.all(np.isfinite(squares)) and np.all(squares > 0)):
-            raise InputError(f"the force is out of reach of the design: the squared amplitudes of its objective "
-                             f"leave double precision (F_E = {force.amplitude(params):g} N/m)")
-    force = dataclasses.replace(force, speed=float(speeds[0]), frequency=None, strouhal=None,
-                                speed_ratio=None)
     band_mps = (float(speeds[0]), float(speeds[-1])) if band_mps is None else \
         (float(band_mps[0]), float(band_mps[1]))
 
@@ -634,13 +908,21 @@ def damper_problem(params: TrainParameters, force: TravellingForce | None = None
     problem = DamperProblem(params=params, variables=variables, layouts=tuple(b.layout for b in blocks),
                             force=force, speeds_mps=speeds, band_mps=band_mps, objective=objective,
                             yaw_weight=yaw_weight, bounds=resolved, budget=budget, sigma=sigma,
-                            h2_inputs=tuple(h2_inputs), h2_outputs=tuple(h2_outputs), _blocks=blocks)
+                            h2_inputs=tuple(h2_inputs), h2_outputs=tuple(h2_outputs), car=car,
+                            ties=ties, _blocks=blocks, _ties=tie_pairs)
     C_fun, M, K, dC = _symbolic_damping(problem)
-    problem._functions.update({"C": C_fun, "M": M, "K": K, "dC": dC})
-    problem._functions.update(_peak_functions(problem, C_fun, M, K))
+    problem = _with_functions(problem, {"C": C_fun, "M": M, "K": K, "dC": dC})
+    if objective == "comfort":
+        return _with_functions(problem, _comfort_functions(problem, problem.params))
+    problem = _with_functions(problem, _peak_functions(problem, C_fun, M, K))
     if objective == "h2":
-        problem._functions.update(_h2_functions(problem))
+        problem = _with_functions(problem, _h2_functions(problem))
     return problem
+
+
+def _with_functions(problem: DamperProblem, functions: Mapping) -> DamperProblem:
+    """A copy of the (frozen) problem whose CasADi functions include ``functions``."""
+    return dataclasses.replace(problem, _functions=MappingProxyType({**problem._functions, **functions}))
 
 
 # ---- solving -------------------------------------------------------------------------------
@@ -661,17 +943,18 @@ class _Attempt:
 def _margin_cuts(problem: DamperProblem, x: np.ndarray, target: float):
     """Linearised constraints Re s(x_k) + g (x - x_k) <= target for violating eigenvalues."""
     M_inv = np.linalg.inv(problem._functions["M"])
-    dC = problem._functions["dC"]
-    A, _ = first_order(assemble(problem.train(problem.to_values(x))))
-    eigs, left, right = scipy.linalg.eig(A, left=True, right=True)
+    dC = problem._functions["dC"]   # the dampers' part of C: the same at every train speed
     n = M_inv.shape[0]
     cuts = []
-    for k in np.flatnonzero((eigs.real > target) & (eigs.imag >= 0)):
-        v, w = right[:, k], left[:, k]
-        # dA/dx_e has only the block -M^-1 dC_e in the (velocity, velocity) position
-        dA_v = -np.einsum("ij,jke,k->ie", M_inv, dC, v[n:])
-        grad = (w[n:].conj() @ dA_v / (w.conj() @ v)).real
-        cuts.append((float(eigs[k].real), grad, x.copy()))
+    for train in problem._margin_trains(problem.to_values(x)):
+        A, _ = first_order(assemble(train))
+        eigs, left, right = scipy.linalg.eig(A, left=True, right=True)
+        for k in np.flatnonzero((eigs.real > target) & (eigs.imag >= 0)):
+            v, w = right[:, k], left[:, k]
+            # dA/dx_e has only the block -M^-1 dC_e in the (velocity, velocity) position
+            dA_v = -np.einsum("ij,jke,k->ie", M_inv, dC, v[n:])
+            grad = (w[n:].conj() @ dA_v / (w.conj() @ v)).real
+            cuts.append((float(eigs[k].real), grad, x.copy()))
     return cuts
 
 
@@ -708,7 +991,7 @@ def _solve_once(problem: DamperProblem, x0: np.ndarray, cuts: list, max_iter: in
     lower = np.concatenate([np.full(b.count, problem.bounds[b.name][0]) / b.scale for b in problem._blocks])
     upper = np.concatenate([np.full(b.count, problem.bounds[b.name][1]) / b.scale for b in problem._blocks])
     x0 = np.clip(x0, lower, upper)
-    if problem.objective == "peak":
+    if problem.objective in ("peak", "comfort"):
         t = opti.variable()
         opti.minimize(t)
         if formulation == "simultaneous":
@@ -723,6 +1006,8 @@ def _solve_once(problem: DamperProblem, x0: np.ndarray, cuts: list, max_iter: in
         value = problem._functions["h2sq"](x)
         opti.minimize(value)
     opti.subject_to(opti.bounded(lower, x, upper))
+    for i, j, ratio in problem._ties:
+        opti.subject_to(x[i] == ratio * x[j])
     if problem.budget is not None:
         weights = np.concatenate([b.weight * b.scale for b in problem._blocks]) / REFERENCE_DAMPING
         opti.subject_to(ca.dot(ca.DM(weights), x) <= problem.budget / REFERENCE_DAMPING)
@@ -813,6 +1098,10 @@ class Verification:
         Largest real part of the eigenvalues, 1/s.
     sigma : float
         The required margin, 1/s.
+    simulation_tolerance : float
+        The allowed ``simulation_vs_steady_state``: 1 % for a sinusoid; for
+        ``"comfort"`` four standard deviations of a sample RMS over the
+        simulated record (docs/comfort.md).
 
     Examples
     --------
@@ -829,12 +1118,13 @@ class Verification:
     simulated_duration_s: float
     spectral_abscissa: float
     sigma: float
+    simulation_tolerance: float = _VERIFY_RTOL
 
     @property
     def verified(self) -> bool:
-        """All checks within tolerance (1e-8, 1 %, 1 %, margin met)."""
+        """All checks within tolerance (1e-8, 1 %, the simulation's, margin met)."""
         return bool(self.casadi_vs_numpy < 1e-8 and self.fine_grid_excess < _VERIFY_RTOL
-                    and self.simulation_vs_steady_state < _VERIFY_RTOL
+                    and self.simulation_vs_steady_state < self.simulation_tolerance
                     and self.spectral_abscissa <= -self.sigma + 1e-9)
 
     def to_dict(self) -> dict:
@@ -888,6 +1178,11 @@ class DamperDesign:
     params : TrainParameters
         The train with the optimum dampers.
     verification : Verification or None
+        The independent checks of `verify_design` (numpy solves, a time
+        simulation, the eigenvalues); None when ``verify=False``.
+    bounds : dict
+        The (lower, upper) bounds (SI) of every design variable that the NLP
+        used (with ``budget=None`` the default upper bound is 10 x 7.66e4 N s/m).
 
     Examples
     --------
@@ -924,6 +1219,7 @@ class DamperDesign:
     solve_time_s: float
     params: TrainParameters
     verification: Verification | None = None
+    bounds: dict = field(default_factory=dict)
 
     @property
     def speeds_mps(self) -> tuple[float, float]:
@@ -954,6 +1250,7 @@ class DamperDesign:
                 "budget_n_s_per_m": self.budget, "budget_used_n_s_per_m": self.budget_used,
                 "sigma_per_s": self.sigma, "spectral_abscissa_per_s": self.spectral_abscissa,
                 "ipopt_status": self.status, "start_statuses": list(self.start_statuses),
+                "bounds": {name: list(b) for name, b in self.bounds.items()},
                 "verification": None if self.verification is None else self.verification.to_dict()}
 
     def to_xarray(self):
@@ -979,12 +1276,23 @@ class DamperDesign:
     def plot(self, ax=None):
         """Largest car amplitude versus force speed, before and after.
 
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw into (default: a new figure).
+
+        Returns
+        -------
+        control.ControlPlot
+            See `trainss.plots.plot_damper_design`.
+
         Examples
         --------
         >>> from trainss import TravellingForce, design_dampers, preset
         >>> d = design_dampers(preset("sakuma2008-table2", n_cars=2), TravellingForce(wavelength=50.0),
         ...                    ["c_f"], speeds=[34.0, 36.0], starts=1, verify=False)
-        >>> ax = d.plot()
+        >>> d.plot().axes[0, 0].get_ylabel()
+        'largest car amplitude [mm]'
         """
         from .plots import plot_damper_design
 
@@ -993,7 +1301,8 @@ class DamperDesign:
 
 def _fine_speeds(problem: DamperProblem) -> np.ndarray:
     lo, hi = problem.band_mps
-    return np.linspace(lo, hi, _FINE_SPEEDS) if hi > lo else np.array([lo])
+    count = _COMFORT_FINE_SPEEDS if problem.objective == "comfort" else _FINE_SPEEDS
+    return np.linspace(lo, hi, count) if hi > lo else np.array([lo])
 
 
 def design_dampers(params: TrainParameters, force: TravellingForce | None = None,
@@ -1004,7 +1313,8 @@ def design_dampers(params: TrainParameters, force: TravellingForce | None = None
                    band: float = 0.1, n_speeds: int = 11, starts: int = 3, seed: int = 0,
                    max_iter: int = 500, initial: Sequence[Mapping[str, Any]] = (),
                    h2_inputs: Sequence[str] = ("Fy",), h2_outputs: Sequence[str] = ("y",),
-                   formulation: str = "auto", verify: bool = True) -> DamperDesign:
+                   formulation: str = "auto", verify: bool = True, car: int | None = None,
+                   ties: str = "none") -> DamperDesign:
     """Optimal dampers against the travelling force near c_ph,min.
 
     Parameters
@@ -1026,19 +1336,34 @@ def design_dampers(params: TrainParameters, force: TravellingForce | None = None
         is ``params``' own total of the design variables.
     sigma : float
         Stability margin, 1/s: every eigenvalue must have Re(s) <= -sigma.
-    objective : {"peak", "h2"}
-        Largest car amplitude over the speeds (epigraph form), or the H2 norm
-        from ``h2_inputs`` to ``h2_outputs`` (short trains).
+    objective : {"peak", "h2", "comfort"}
+        Largest car amplitude over the speeds (epigraph form), the H2 norm
+        from ``h2_inputs`` to ``h2_outputs`` (short trains), or the largest
+        W_d-weighted RMS floor acceleration (m/s^2) under random buffeting
+        over the train speeds ``speeds`` (``force`` a `trainss.BuffetingForce`,
+        default `BuffetingForce()`; default speeds 0.6 U .. U); the
+        ``*_peak_m`` and curve fields of the result then hold m/s^2.
     yaw_weight : float
         Length (m) that adds yaw to the amplitude, sqrt(|y|^2 + (w |alpha|)^2).
     speeds : array_like, optional
         Force speeds V_E (m/s) of the design grid, strictly increasing;
         default `design_band` (``band`` and ``n_speeds``) around c_ph,min.
+    band : float
+        Relative half-width of the default band, in (0, 1).
+    n_speeds : int
+        Speeds in the default band (>= 2).
     starts : int
         Starting points: the baseline, an even split of the budget, then
         seeded random splits (``seed``); ``initial`` adds more.
+    seed : int
+        Seed of the random starting points.
     max_iter : int
         IPOPT iteration limit per solve.
+    initial : sequence of mapping
+        Further starting points, as dicts of SI damper values.
+    h2_inputs, h2_outputs : sequence of str
+        Input groups (``"Fy"``, ``"Mz"``) and output groups (``"y"``,
+        ``"alpha"``) of the H2 objective.
     formulation : {"auto", "reduced", "simultaneous"}
         How the peak objective's steady states enter the NLP: ``"reduced"``
         solves the real form with `casadi.solve` inside the constraints;
@@ -1048,6 +1373,13 @@ def design_dampers(params: TrainParameters, force: TravellingForce | None = None
         give the same optimum (IPOPT's tolerance); H2 is always reduced.
     verify : bool
         Run `verify_design` on the result.
+    car : int, optional
+        ``"comfort"`` only: minimise this car's comfort (1..N) instead of the
+        worst car's.
+    ties : {"none", "car", "mirror"}
+        For trains that run both ways: ``"car"`` keeps c_f = c_b on every
+        car; ``"mirror"`` keeps the train symmetric about its middle
+        (c_f of car j = c_b of car N + 1 - j, coupler j = coupler N - j).
 
     Returns
     -------
@@ -1074,7 +1406,8 @@ def design_dampers(params: TrainParameters, force: TravellingForce | None = None
     """
     check_params(params)
     if force is not None:
-        check_instance("force", force, TravellingForce, "give a trainss.TravellingForce(wavelength=...)")
+        check_instance("force", force, (TravellingForce, BuffetingForce),
+                       "give a trainss.TravellingForce(wavelength=...) or a trainss.BuffetingForce")
     starts = positive_int("starts", starts)
     max_iter = positive_int("max_iter", max_iter)
     seed = positive_int("seed", seed, 0)
@@ -1084,7 +1417,8 @@ def design_dampers(params: TrainParameters, force: TravellingForce | None = None
     clock = time.perf_counter()
     problem = damper_problem(params, force, variables, layout=layout, bounds=bounds, budget=budget,
                              sigma=sigma, objective=objective, yaw_weight=yaw_weight, speeds=speeds,
-                             band=band, n_speeds=n_speeds, h2_inputs=h2_inputs, h2_outputs=h2_outputs)
+                             band=band, n_speeds=n_speeds, h2_inputs=h2_inputs, h2_outputs=h2_outputs,
+                             car=car, ties=ties)
     if formulation == "auto":
         formulation = "simultaneous" if problem.objective == "peak" and problem.size > 20 else "reduced"
     points = [problem.to_vector(values) for values in initial] + _starting_points(problem, starts, seed)
@@ -1100,6 +1434,15 @@ def design_dampers(params: TrainParameters, force: TravellingForce | None = None
             break
         # the refined grid stays strictly increasing
         problem = problem._with_speeds(np.unique(np.append(problem.speeds_mps, fine[np.argmax(fine_peak)])))
+        best, _ = _solve(problem, [best.x], max_iter, formulation)
+        refinements += 1
+    # comfort: the quadrature's nodes come from the baseline's modes; check them against the converged
+    # response at the optimum and rebuild them there (and add the worst speed) until they agree
+    while problem.objective == "comfort" and refinements < _MAX_REFINEMENTS:
+        refined = _comfort_refined(problem, problem.to_values(best.x), fine)
+        if refined is None:
+            break
+        problem = refined
         best, _ = _solve(problem, [best.x], max_iter, formulation)
         refinements += 1
     solve_time = time.perf_counter() - clock
@@ -1120,7 +1463,8 @@ def design_dampers(params: TrainParameters, force: TravellingForce | None = None
         spectral_abscissa=problem.spectral_abscissa(optimum),
         baseline_spectral_abscissa=problem.spectral_abscissa(baseline),
         status=best.status, start_statuses=statuses, iterations=best.iterations, cuts=best.cuts,
-        refinements=refinements, solve_time_s=solve_time, params=problem.train(optimum))
+        refinements=refinements, solve_time_s=solve_time, params=problem.train(optimum),
+        bounds=dict(problem.bounds))
     if verify:
         design = dataclasses.replace(design, verification=verify_design(design, problem))
     return design
@@ -1155,6 +1499,13 @@ def _relative(difference: float, reference: float) -> float:
 def verify_design(design: DamperDesign, problem: DamperProblem) -> Verification:
     """Check a design: numpy solves, simulation, eigenvalues.
 
+    Parameters
+    ----------
+    design : DamperDesign
+        The design to check.
+    problem : DamperProblem
+        The problem it solved (`damper_problem` with the same arguments).
+
     Examples
     --------
     >>> from trainss import TravellingForce, damper_problem, design_dampers, preset, verify_design
@@ -1164,6 +1515,8 @@ def verify_design(design: DamperDesign, problem: DamperProblem) -> Verification:
     >>> v.verified, v.casadi_vs_numpy < 1e-10
     (True, True)
     """
+    if problem.objective == "comfort":
+        return _verify_comfort(design, problem)
     optimum = design.optimum
     grid = problem.amplitudes_numpy(optimum)
     casadi = problem.amplitudes(optimum)
@@ -1182,12 +1535,63 @@ def verify_design(design: DamperDesign, problem: DamperProblem) -> Verification:
                         simulated_duration_s=duration, spectral_abscissa=abscissa, sigma=problem.sigma)
 
 
+def _verify_comfort(design: DamperDesign, problem: DamperProblem) -> Verification:
+    """CasADi against numpy on the same nodes; the quadrature against the converged response over the
+    fine speeds; a simulated record's sample RMS against the spectral one (statistical tolerance)."""
+    optimum = design.optimum
+    cars = problem._comfort_cars()
+    quad = problem._functions["quadrature"]
+    on_nodes = quad.a_wd_rms(design.params)[:, cars].reshape(problem.speeds_mps.size, -1)
+    casadi = problem.amplitudes(optimum)
+    casadi_vs_numpy = float(np.max(np.abs(casadi - on_nodes)) / np.max(on_nodes))
+    fine = buffeting_response(design.params, problem.force, design.curve_speeds_mps, keep_psd=False)
+    fine_curve = fine.a_wd_rms_mps2[:, cars]
+    fine_grid_excess = float(fine_curve.max() / casadi.max() - 1)
+    worst = np.unravel_index(np.argmax(fine_curve), fine_curve.shape)
+    speed = float(design.curve_speeds_mps[worst[0]])
+    train = design.params.replace(U=speed)
+    spectral = buffeting_response(train, problem.force, keep_psd=True)
+    car, position = int(cars[worst[1]]), int(worst[2])
+    dt = 0.01
+    sim = simulate_buffeting(train, problem.force, np.arange(0.0, _COMFORT_RECORD_S, dt), seed=0)
+    sampled = float(sim.a_wd_rms()[car, position])
+    expected = float(spectral.a_wd_rms_mps2[0, car, position])
+    f = spectral.psd_f_hz[0]
+    from .comfort import weighting_gain
+
+    weighted = spectral.psd_accel[0, car, position] * weighting_gain(f) ** 2
+    # the relative standard deviation of a sample RMS over one period T: 1 / (2 sqrt(B_eff T))
+    bandwidth = np.trapezoid(weighted, f) ** 2 / np.trapezoid(weighted**2, f)
+    tolerance = 4 / (2 * math.sqrt(bandwidth * _COMFORT_RECORD_S))
+    abscissa = problem.spectral_abscissa(optimum)
+    return Verification(casadi_vs_numpy=casadi_vs_numpy, fine_grid_excess=fine_grid_excess,
+                        simulation_vs_steady_state=abs(sampled / expected - 1),
+                        simulated_duration_s=_COMFORT_RECORD_S, spectral_abscissa=abscissa, sigma=problem.sigma,
+                        simulation_tolerance=tolerance)
+
+
 # ---- trade-off and loci ------------------------------------------------------------------
 @dataclass(frozen=True, eq=False)
 class ParetoFront:
     """Best peak response versus damping budget.
 
     ``peak_response_m`` is NaN where the design failed; ``statuses`` says why.
+
+    Attributes
+    ----------
+    budgets : ndarray
+        Damping budgets, N s/m, ascending.
+    peak_response_m : ndarray
+        Best peak car amplitude in the band at each budget, m.
+    baseline_budget : float
+        Equivalent total damping of the baseline train's dampers, N s/m.
+    baseline_peak_m : float
+        The baseline train's peak car amplitude in the band, m.
+    statuses : tuple of str
+        IPOPT's status of each budget's design (or the starts' statuses,
+        joined, where the design failed).
+    designs : tuple of DamperDesign or None
+        Each budget's design (None where it failed).
 
     Examples
     --------
@@ -1208,12 +1612,23 @@ class ParetoFront:
     def plot(self, ax=None):
         """Peak response versus budget, with the baseline marked.
 
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw into (default: a new figure).
+
+        Returns
+        -------
+        control.ControlPlot
+            See `trainss.plots.plot_pareto_front`.
+
         Examples
         --------
         >>> from trainss import TravellingForce, pareto_front, preset
         >>> front = pareto_front(preset("sakuma2008-table2", n_cars=2), [1e5, 2e5],
         ...                      TravellingForce(wavelength=50.0), ["c_f"], speeds=[34.0, 36.0], starts=1)
-        >>> ax = front.plot()
+        >>> front.plot().axes[0, 0].get_xlabel()
+        'damping budget [kN s/m]'
         """
         from .plots import plot_pareto_front
 
@@ -1278,7 +1693,8 @@ def pareto_front(params: TrainParameters, budgets: Any, force: TravellingForce |
     """
     check_params(params)
     if force is not None:
-        check_instance("force", force, TravellingForce, "give a trainss.TravellingForce(wavelength=...)")
+        check_instance("force", force, (TravellingForce, BuffetingForce),
+                       "give a trainss.TravellingForce(wavelength=...) or a trainss.BuffetingForce")
     allowed = set(inspect.signature(design_dampers).parameters) - {"params", "force", "variables", "budget",
                                                                     "initial"}
     unknown = sorted(set(options) - allowed)

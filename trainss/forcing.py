@@ -108,6 +108,12 @@ class TravellingForce:
         Raises ``ValueError`` naming the field when the given values are
         inconsistent, or when St or V_E/U is needed but the train speed is 0.
 
+        Parameters
+        ----------
+        params : TrainParameters
+            The train: its speed U (m/s) and radius a (m) turn ``strouhal`` and
+            ``speed_ratio`` into a frequency and a speed.
+
         Examples
         --------
         >>> from trainss import TravellingForce, preset
@@ -178,6 +184,11 @@ class TravellingForce:
     def amplitude(self, params: TrainParameters) -> float:
         """F_E = C_E rho_f a U^2 / 2, the force per unit length, N/m.
 
+        Parameters
+        ----------
+        params : TrainParameters
+            The train (its fluid density, radius and speed).
+
         Examples
         --------
         >>> from trainss import TravellingForce, preset
@@ -188,6 +199,11 @@ class TravellingForce:
 
     def phase_lag_cycles(self, car_length: float) -> float:
         """Lag l_car / lambda_E between adjacent cars, cycles mod 1.
+
+        Parameters
+        ----------
+        car_length : float
+            Car length l_car, m.
 
         Examples
         --------
@@ -300,6 +316,19 @@ class ForceAmplitudes:
     ``lateral`` (N) multiplies cos(k* L_j - omega_E t) and ``yaw`` (N m)
     multiplies sin(k* L_j - omega_E t), as Part 2 Eqs. (17) and (19).
 
+    Attributes
+    ----------
+    wavelength : ndarray
+        Force wavelengths lambda_E, m.
+    lateral : ndarray
+        Lateral force amplitude of the car at each wavelength, N.
+    yaw : ndarray
+        Yaw moment amplitude of the car at each wavelength, N m.
+    car_length : float
+        Length of the car, m.
+    force_per_length : float
+        F_E, the force per unit length the amplitudes are for, N/m.
+
     Examples
     --------
     >>> from trainss import force_amplitudes, preset
@@ -319,6 +348,11 @@ class ForceAmplitudes:
 
         Part 2 Fig. 10 scales its axes so, with 30 m as the reference.
 
+        Parameters
+        ----------
+        reference_wavelength : float
+            Wavelength (m) at which both amplitudes are scaled to magnitude 1.
+
         Examples
         --------
         >>> from trainss import force_amplitudes, preset
@@ -333,13 +367,25 @@ class ForceAmplitudes:
     def plot(self, ax=None, reference_wavelength: float = 30.0):
         """Draw Fig. 10: both amplitudes scaled to their values at 30 m.
 
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw into (default: a new figure).
+        reference_wavelength : float
+            Wavelength (m) at which both curves are scaled to magnitude 1.
+
+        Returns
+        -------
+        control.ControlPlot
+            See `trainss.plots.plot_force_amplitudes`.
+
         Examples
         --------
         >>> import matplotlib
         >>> matplotlib.use("Agg")
         >>> from trainss import force_amplitudes, preset
-        >>> ax = force_amplitudes(preset("sakuma2008-table2"), [20.0, 30.0]).plot()
-        >>> len(ax.get_legend().get_texts())
+        >>> cplt = force_amplitudes(preset("sakuma2008-table2"), [20.0, 30.0]).plot()
+        >>> len(cplt.legend[0, 0].get_texts())
         2
         """
         from .plots import plot_force_amplitudes
@@ -363,6 +409,21 @@ def force_amplitudes(params: TrainParameters, wavelengths: Any, *, C_E: float = 
                      car: int = 1) -> ForceAmplitudes:
     """Lateral force and yaw moment amplitudes versus lambda_E.
 
+    Parameters
+    ----------
+    params : TrainParameters
+        The train (its radius, fluid density, speed and car lengths).
+    wavelengths : array_like
+        Force wavelengths lambda_E, m (> 0).
+    C_E : float
+        Force coefficient (>= 0).
+    car : int
+        The car whose length is used, 1..N.
+
+    Returns
+    -------
+    ForceAmplitudes
+
     Examples
     --------
     >>> from trainss import force_amplitudes, preset
@@ -385,6 +446,20 @@ def force_zero_wavelengths(car_length: float, component: str = "lateral", count:
 
     Found by root finding on Eqs. (17) and (19) in x = 2 pi l* / lambda_E:
     sin x = 0 (lambda_E = l_car / n) and tan x = x (about 17.5 m for 25 m cars).
+
+    Parameters
+    ----------
+    car_length : float
+        l_car, m (> 0).
+    component : {"lateral", "yaw"}
+        The lateral force or the yaw moment.
+    count : int
+        How many wavelengths, longest first (>= 1).
+
+    Returns
+    -------
+    ndarray, shape (count,)
+        Wavelengths, m.
 
     Examples
     --------
@@ -413,6 +488,18 @@ def entry_times(params: TrainParameters, entry: str = "all") -> np.ndarray:
     ``"all"``: every car from t = 0 (Part 2). ``"tunnel"``: car j once the
     head has travelled L_j into the tunnel, t_j = L_j / U.
 
+    Parameters
+    ----------
+    params : TrainParameters
+        The train (its car centres L_j and speed U).
+    entry : {"all", "tunnel"}
+        When the force reaches each car.
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        Start times, s.
+
     Examples
     --------
     >>> from trainss import entry_times, preset
@@ -431,6 +518,18 @@ def entry_times(params: TrainParameters, entry: str = "all") -> np.ndarray:
 def force_signals(params: TrainParameters, force: TravellingForce, timepts: Any,
                   entry: str = "all") -> np.ndarray:
     """The plant inputs Fy[j](t), Mz[j](t), shape (2N, n_t).
+
+    Parameters
+    ----------
+    params : TrainParameters
+        The train.
+    force : TravellingForce
+        The force (resolved on ``params``).
+    timepts : array_like
+        Times, s.
+    entry : {"all", "tunnel"}
+        When the force reaches each car (see `entry_times`); before that a
+        car's inputs are 0.
 
     Examples
     --------

@@ -76,6 +76,18 @@ def slug(title: str) -> str:
 class PaperNote:
     """A section of docs/paper-notes.md: anchor, title, gist.
 
+    Attributes
+    ----------
+    anchor : str
+        The section's anchor (the slug of its heading).
+    title : str
+        The section's heading.
+    summary : str
+        Its gist, printed in the report.
+    known_limit : bool
+        True where the note is a known limit of the paper or of the model
+        (listed in the report's known-limits part).
+
     Examples
     --------
     >>> from trainss.report import PAPER_NOTES
@@ -309,8 +321,9 @@ class Check:
         kind = self.kind or self._inferred_kind()
         if kind not in KINDS:
             raise InputError(f"kind = {self.kind!r} is not valid; choose from {KINDS}")
+        explicit = bool(self.kind)  # a row built the old way (kind inferred) is not held to the new rules
         object.__setattr__(self, "kind", kind)
-        problem = self._kind_problem()
+        problem = self._kind_problem() if explicit else None
         if problem:
             raise InputError(f"{self.figure} {self.quantity!r}: {problem}")
 

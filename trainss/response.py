@@ -73,6 +73,19 @@ class ModeShapes:
     line at a snapshot runs from (L_j - l_j*, y_j - l_j* alpha_j) to
     (L_j + l_j*, y_j + l_j* alpha_j).
 
+    Attributes
+    ----------
+    fractions : ndarray
+        The snapshots' times as fractions of the period T = 2 pi / omega.
+    y : ndarray
+        Lateral displacement of every car's centre, m, (n_fractions, N).
+    alpha : ndarray
+        Yaw of every car, rad, (n_fractions, N).
+    car_centres : ndarray
+        Distance of each car's centre from the head, m.
+    car_length : ndarray
+        Length of each car, m.
+
     Examples
     --------
     >>> from trainss import TravellingForce, preset, steady_state
@@ -104,8 +117,20 @@ class ModeShapes:
         w = np.stack([self.y - half * self.alpha, self.y + half * self.alpha], axis=-1)
         return np.stack([np.broadcast_to(x, w.shape), w], axis=-1)
 
-    def plot(self, axes=None):
+    def plot(self, ax=None, axes=None):
         """One panel per snapshot, cars as line segments (Part 2 Fig. 14).
+
+        Parameters
+        ----------
+        ax : array of matplotlib.axes.Axes, optional
+            One Axes per snapshot, top to bottom (default: a new figure).
+        axes : optional
+            Old spelling (trainss 0.1.0) of ``ax``.
+
+        Returns
+        -------
+        control.ControlPlot
+            See `trainss.plots.plot_mode_shapes`.
 
         Examples
         --------
@@ -113,12 +138,12 @@ class ModeShapes:
         >>> matplotlib.use("Agg")
         >>> from trainss import TravellingForce, preset, steady_state
         >>> ss = steady_state(preset("sakuma2008-table2"), TravellingForce(wavelength=30.0))
-        >>> len(ss.snapshots([0.0, 0.25, 0.5]).plot())
-        3
+        >>> ss.snapshots([0.0, 0.25, 0.5]).plot().axes.shape
+        (3, 1)
         """
         from .plots import plot_mode_shapes
 
-        return plot_mode_shapes(self, axes=axes)
+        return plot_mode_shapes(self, ax=ax, axes=axes)
 
 
 @dataclass(frozen=True)
@@ -131,6 +156,23 @@ class SteadyState:
     R* - a (inf in open air); `warning` says when the motion leaves the
     linear model's range (larger than the clearance, or a yaw beyond
     `trainss._validity.SMALL_ANGLE_RAD`).
+
+    Attributes
+    ----------
+    speeds : ndarray
+        Force speeds V_E, m/s.
+    omega : ndarray
+        Force frequencies omega_E = 2 pi V_E / lambda_E, rad/s.
+    wavelength : float
+        Force wavelength lambda_E, m.
+    q_hat : ndarray
+        Complex amplitudes (n_speeds, 2N), m and rad.
+    car_length : ndarray
+        Length of each car, m.
+    car_centres : ndarray
+        Distance of each car's centre from the head, m.
+    clearance_m : float
+        Tunnel clearance R* - a, m (inf in open air).
 
     Examples
     --------
@@ -274,6 +316,17 @@ class SteadyState:
     def snapshots(self, fractions: Iterable[float], index: int = 0) -> ModeShapes:
         """Real displacements at t = fraction * period (speed ``index``).
 
+        Parameters
+        ----------
+        fractions : iterable of float
+            Times as fractions of the force's period.
+        index : int
+            Which speed of `speeds`.
+
+        Returns
+        -------
+        ModeShapes
+
         Examples
         --------
         >>> from trainss import TravellingForce, preset, steady_state
@@ -346,8 +399,20 @@ class SteadyState:
                           attrs={"wavelength_m": float(self.wavelength),
                                  "convention": "q(t) = Re(q_hat exp(i omega t))"})
 
-    def plot(self, axes=None):
+    def plot(self, ax=None, axes=None):
         """Per-car amplitude and phase, or amplitude versus V_E.
+
+        Parameters
+        ----------
+        ax : array of 2 matplotlib.axes.Axes, optional
+            The two panels, top to bottom (default: a new figure).
+        axes : optional
+            Old spelling (trainss 0.1.0) of ``ax``.
+
+        Returns
+        -------
+        control.ControlPlot
+            See `trainss.plots.plot_steady_state`.
 
         Examples
         --------
@@ -355,12 +420,12 @@ class SteadyState:
         >>> matplotlib.use("Agg")
         >>> from trainss import TravellingForce, preset, steady_state
         >>> ss = steady_state(preset("sakuma2008-table2"), TravellingForce(wavelength=30.0), [50.0, 60.0])
-        >>> len(ss.plot())
-        2
+        >>> ss.plot().axes[1, 0].get_xlabel()
+        'force speed $V_E$ [m/s]'
         """
         from .plots import plot_steady_state
 
-        return plot_steady_state(self, axes=axes)
+        return plot_steady_state(self, ax=ax, axes=axes)
 
 
 def _resonant_response(mats, omega: np.ndarray, phasors: np.ndarray) -> np.ndarray:
@@ -445,6 +510,13 @@ def paper_time_step(params: TrainParameters, k0: float | None = None) -> float:
     """Part 2's RK4 step, 0.01 in tau = Omega0 t, in seconds.
 
     ``k0`` (N/m) sets Omega0 = sqrt(k0 / (m0 a)); default k0 = k_b.
+
+    Parameters
+    ----------
+    params : TrainParameters
+        The train (its radius and mass per length set Omega0).
+    k0 : float, optional
+        Reference stiffness, N/m (default ``k_b``).
 
     Examples
     --------
@@ -564,11 +636,18 @@ def simulate(params: TrainParameters, force: TravellingForce, timepts: Any, meth
 class CriticalSpeeds:
     """Speeds V_E at which a force of a wavelength hits a free wave.
 
-    ``wavenumber`` is k_E = 2 pi l_car / lambda_E folded into (-pi, pi] (the
-    aliasing of a sampled wave); ``speeds`` (n_wavelengths, n_branches) holds
-    V_E = lambda_E Re(omega_n(k_E)) / 2 pi for every branch with
-    Re(omega_n) > 0, ascending, NaN-padded; ``f_hz`` the same branches' f
-    (``frequency_hz`` is an alias).
+    Attributes
+    ----------
+    wavelengths : ndarray, shape (n_wavelengths,)
+        Force wavelengths lambda_E, m.
+    wavenumber : ndarray, shape (n_wavelengths,)
+        k_E = 2 pi l_car / lambda_E folded into (-pi, pi] (the aliasing of a
+        sampled wave), rad per car.
+    speeds : ndarray, shape (n_wavelengths, n_branches)
+        V_E = lambda_E Re(omega_n(k_E)) / 2 pi of every branch with
+        Re(omega_n) > 0, ascending, NaN-padded, m/s.
+    f_hz : ndarray, shape (n_wavelengths, n_branches)
+        The same branches' Re(omega_n)/2 pi, Hz (``frequency_hz`` is an alias).
 
     Examples
     --------
@@ -591,6 +670,13 @@ class CriticalSpeeds:
     def within(self, lo: float, hi: float, index: int = 0) -> np.ndarray:
         """Critical speeds of wavelength ``index`` in [lo, hi], m/s.
 
+        Parameters
+        ----------
+        lo, hi : float
+            The speed range, m/s (both ends included).
+        index : int
+            Index of the wavelength in `wavelengths` (0-based).
+
         Examples
         --------
         >>> from trainss import critical_speeds, preset
@@ -603,12 +689,22 @@ class CriticalSpeeds:
     def plot(self, ax=None):
         """Critical speed of every branch versus wavelength.
 
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw into (default: a new figure).
+
+        Returns
+        -------
+        control.ControlPlot
+            See `trainss.plots.plot_critical_speeds`.
+
         Examples
         --------
         >>> import matplotlib
         >>> matplotlib.use("Agg")
         >>> from trainss import critical_speeds, preset
-        >>> critical_speeds(preset("sakuma2008-table3"), [40.0, 50.0]).plot().get_ylabel()
+        >>> critical_speeds(preset("sakuma2008-table3"), [40.0, 50.0]).plot().axes[0, 0].get_ylabel()
         'critical speed $V_E$ [m/s]'
         """
         from .plots import plot_critical_speeds
@@ -624,6 +720,19 @@ def critical_speeds(params: TrainParameters, wavelengths: Any, *,
     k_E = k* l_car per car; it resonates with branch n when
     omega_E = Re omega_n(k_E) (`trainss.waves.dispersion`), i.e.
     V_E = lambda_E Re omega_n(k_E) / 2 pi. Needs equal cars.
+
+    Parameters
+    ----------
+    params : TrainParameters
+        The train (identical cars and joints).
+    wavelengths : array_like
+        Force wavelengths lambda_E, m (> 0).
+    without : iterable of str
+        Term groups switched off (see `trainss.model`).
+
+    Returns
+    -------
+    CriticalSpeeds
 
     Examples
     --------
@@ -669,6 +778,27 @@ class ResonanceSweep:
     over a simulated window (Part 2 Fig. 18) when one was asked for.
     ``clearance_m`` is the tunnel clearance R* - a; `warning` says when an
     amplitude exceeds it (outside the linear model).
+
+    Attributes
+    ----------
+    car : int
+        The car whose amplitude is swept (1..N).
+    wavelength : float
+        Force wavelength lambda_E, m.
+    speeds : ndarray
+        Force speeds V_E of the refined grid, m/s.
+    amplitude : ndarray
+        Steady-state |y_car| at ``speeds``, m.
+    peak_speeds, peak_amplitudes : ndarray
+        Refined local maxima: their speeds (m/s) and amplitudes (m), largest
+        first.
+    critical_speeds : ndarray
+        Free-wave critical speeds within the grid's range, m/s.
+    transient_speeds, transient_maximum : ndarray
+        Speeds (m/s) of the simulated window and max_t |y_car(t)| there (m);
+        empty when no window was simulated.
+    clearance_m : float
+        Tunnel clearance R* - a, m (inf in open air).
 
     Examples
     --------
@@ -792,6 +922,16 @@ class ResonanceSweep:
     def plot(self, ax=None):
         """|y_car| versus V_E (log scale) with the critical speeds marked.
 
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw into (default: a new figure).
+
+        Returns
+        -------
+        control.ControlPlot
+            See `trainss.plots.plot_resonance_sweep`.
+
         Examples
         --------
         >>> import matplotlib
@@ -799,7 +939,7 @@ class ResonanceSweep:
         >>> from trainss import TravellingForce, preset, resonance_sweep
         >>> s = resonance_sweep(preset("sakuma2008-table3"), TravellingForce(wavelength=50.0),
         ...                     [34.0, 35.0, 36.0])
-        >>> s.plot().get_xlabel()
+        >>> s.plot().axes[0, 0].get_xlabel()
         'force speed $V_E$ [m/s]'
         """
         from .plots import plot_resonance_sweep
@@ -968,7 +1108,14 @@ class Transmission:
     def decay_db_per_car(self, first: int, last: int) -> np.ndarray:
         """Mean decay of `car_amplitude` between two cars, dB per car.
 
-        ``first`` and ``last`` are 1-based car numbers, first < last.
+        Parameters
+        ----------
+        first, last : int
+            Car numbers 1..N, first < last.
+
+        Returns
+        -------
+        ndarray, shape (n_omega,)
 
         Examples
         --------
@@ -986,14 +1133,24 @@ class Transmission:
     def plot(self, **kwargs: Any):
         """Bode-style plot of y_N/Fy_1 (`plots.plot_transmission`).
 
+        Parameters
+        ----------
+        **kwargs
+            Keyword arguments of `trainss.plots.plot_transmission` (``ax``,
+            ``floor_db``); an unknown one is a ``TypeError``.
+
+        Returns
+        -------
+        control.ControlPlot
+            ``axes`` (2, 1): gain and phase.
+
         Examples
         --------
         >>> import matplotlib
         >>> matplotlib.use("Agg")
         >>> from trainss import preset, transmission
-        >>> fig = transmission(preset("sakuma2008-table1-vacuum", n_cars=3), [4.0, 5.0]).plot()
-        >>> len(fig.axes)
-        2
+        >>> transmission(preset("sakuma2008-table1-vacuum", n_cars=3), [4.0, 5.0]).plot().axes.shape
+        (2, 1)
         """
         from .plots import plot_transmission
 
