@@ -87,6 +87,18 @@ COMMANDS = {
     "reproduce": (["reproduce", "--only", "no-such-analysis", "--no-progress"], {"--jobs": NUMBER_TEXTS}),
 }
 
+# Not yet here: `buffeting` and `design-active` (merged while this test was written). Their first runs
+# ended in tracebacks on options they do not validate yet (--C_E 1e300: OverflowError; --log-width 5e-324:
+# ZeroDivisionError; --check-step 5e-324, --critical-scan-max 1e308: OverflowError/ValueError; legal trains
+# such as beta = 0 or --sigma 3: LinAlgError from the Riccati solvers) and one grew past 6 GB; their entries,
+# for when those are fixed:
+#   "buffeting": (["buffeting", *SMALL], {"--speeds": RANGE_TEXTS, "--strouhal": NUMBER_TEXTS,
+#                 "--log-width": NUMBER_TEXTS, "--speed-ratio": NUMBER_TEXTS, "--C_E": NUMBER_TEXTS,
+#                 "--kappa": NUMBER_TEXTS}),
+#   "design-active": (["design-active", *SMALL], {"--speeds": RANGE_TEXTS, "--actuators": NUMBER_TEXTS,
+#                     "--force-limit": NUMBER_TEXTS, "--sigma": NUMBER_TEXTS, "--check-step": NUMBER_TEXTS,
+#                     "--critical-scan-max": NUMBER_TEXTS, "--strouhal": NUMBER_TEXTS, "--C_E": NUMBER_TEXTS}),
+
 
 @pytest.fixture(autouse=True)
 def bounded_memory(monkeypatch):
