@@ -226,12 +226,14 @@ def _worker_processes(pool) -> list:
 
 
 def _worker_deaths(pool) -> str:
-    codes = sorted({p.exitcode for p in _worker_processes(pool) if p.exitcode not in (None, 0)})
+    codes = {p.exitcode for p in _worker_processes(pool) if p.exitcode not in (None, 0)}
+    if len(codes) > 1:  # the executor terminates the others once one has died: that is not the cause
+        codes.discard(-signal.SIGTERM)
     if not codes:
         return "cause unknown"
     texts = [f"killed by {signal.Signals(-c).name}" if c < 0 and -c in signal.valid_signals()
-             else f"exit status {c}" for c in codes]
-    oom = " (SIGKILL: possibly the system running out of memory)" if -signal.SIGKILL in codes else ""
+             else f"exit status {c}" for c in sorted(codes)]
+    oom = " (possibly the system running out of memory)" if -signal.SIGKILL in codes else ""
     return ", ".join(texts) + oom
 
 
