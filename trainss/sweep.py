@@ -25,12 +25,9 @@ import hashlib
 import itertools
 import logging
 import math
-import multiprocessing
 import os
-import select
 import signal
 import threading
-import time
 import warnings
 from pathlib import Path
 from typing import Any, Iterable, Mapping
@@ -38,10 +35,10 @@ from typing import Any, Iterable, Mapping
 import numpy as np
 
 from ._arguments import check_params
-from ._checkpoints import (Checkpoints, OutputLock, fingerprint_of, pid_alive, remove_stale_temporaries,
-                           temporary_path)
+from ._checkpoints import Checkpoints, OutputLock, fingerprint_of, remove_stale_temporaries, temporary_path
 from ._checks import monotonic_grid, parameter_field, positive_int, speed_scan
 from ._limits import dense_state_bytes, require_memory
+from ._processes import exit_with_parent, fresh_context, single_threaded_children
 from .errors import InputError, InputTypeError, RunError
 from .model import resolve_terms, speed_model
 from .parameters import TrainParameters
@@ -58,9 +55,6 @@ DEFAULT_SPEEDS = np.arange(0.0, 601.0, 1.0)
 _FORMAT = "trainss-stability-map-2"  # 2: fingerprinted chunks, a lock
 _TARGET_CHUNKS = 64  # chunks per map; fixed by the grid alone so a resumed run splits the same way
 _CONNECT_TIMEOUT = "3s"
-# Worker processes run one BLAS thread each: with small matrices and as many processes as
-# cores, threaded BLAS only adds contention (measured: 10x slower eigen-solves under load).
-_SINGLE_THREAD_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 
 # ---- validation ---------------------------------------------------------------------------
@@ -202,9 +196,9 @@ def _run_chunks(tasks: list[dict], scheduler: str, workers: int | None, client, 
 
 def _run_local(tasks: list[dict], workers: int | None, on_done, hint: str) -> None:
     count = min(workers or os.cpu_count() or 1, len(tasks))
-    with _single_threaded_children():
-        pool = concurrent.futures.ProcessPoolExecutor(max_workers=count, mp_context=_worker_context(),
-                                                      initializer=_worker_start, initargs=(os.getpid(),))
+    with single_threaded_children():
+        pool = concurrent.futures.ProcessPoolExecutor(max_workers=count, mp_context=fresh_context(),
+                                                      initializer=exit_with_parent, initargs=(os.getpid(),))
         try:
             futures = [pool.submit(_compute_chunk, task) for task in tasks]
             for future in concurrent.futures.as_completed(futures):
@@ -245,25 +239,6 @@ def _terminate_workers(pool) -> None:
         process.join(timeout=5)
 
 
-def _worker_start(parent: int) -> None:
-    """Initializer of every local worker: ignore Ctrl-C (the parent stops the workers) and exit
-    as soon as the parent is gone, even when it was killed with SIGKILL (the workers' parent is
-    the fork server, so no parent-death signal reaches them)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    threading.Thread(target=_exit_with, args=(parent,), daemon=True, name="trainss-parent-watch").start()
-
-
-def _exit_with(parent: int) -> None:
-    try:
-        handle = os.pidfd_open(parent)
-    except (AttributeError, OSError):  # not Linux >= 5.3: poll
-        while pid_alive(parent):
-            time.sleep(0.5)
-    else:
-        select.select([handle], [], [])  # readable once the parent has exited
-    os._exit(1)
-
-
 def _run_dask(tasks: list[dict], scheduler: str, client, on_done, hint: str) -> None:
     import distributed
 
@@ -280,35 +255,6 @@ def _run_dask(tasks: list[dict], scheduler: str, client, on_done, hint: str) -> 
     finally:
         with contextlib.suppress(Exception):  # the scheduler may be gone
             client.cancel(futures)
-
-
-def _worker_context():
-    """A fork server that has imported trainss once (fast worker start), else spawn.
-
-    Both start from a fresh interpreter, so the one-BLAS-thread environment
-    of `_single_threaded_children` applies to them (a plain fork would inherit
-    this process's BLAS thread pool).
-    """
-    if "forkserver" in multiprocessing.get_all_start_methods():
-        context = multiprocessing.get_context("forkserver")
-        context.set_forkserver_preload(["trainss.sweep"])
-        return context
-    return multiprocessing.get_context("spawn")
-
-
-@contextlib.contextmanager
-def _single_threaded_children():
-    """Environment for spawned worker processes: one BLAS thread each."""
-    saved = {key: os.environ.get(key) for key in _SINGLE_THREAD_ENV}
-    os.environ.update(_SINGLE_THREAD_ENV)
-    try:
-        yield
-    finally:
-        for key, value in saved.items():
-            if value is None:
-                os.environ.pop(key, None)
-            else:
-                os.environ[key] = value
 
 
 class MapTerminated(KeyboardInterrupt):

@@ -1,0 +1,82 @@
+"""Worker processes for the toolbox's parallel jobs (stability maps, the reproduction).
+
+`exit_with_parent` is the workers' initializer that ends them with their parent.
+
+Workers start from a fresh interpreter — a fork server that has imported
+trainss once (a fast start), else spawn — with one BLAS thread each. The
+matrices here are small (4N x 4N eigenproblems, 2 x 2 blocks), and with as
+many processes as cores a threaded BLAS only adds contention: OpenBLAS threads
+spin on cores the other workers need (measured: the active-suspension analysis
+takes 17 s with one BLAS thread and 119 s with the default threads on a loaded
+2-core machine). A plain fork would inherit this process's BLAS thread pool,
+hence the fresh interpreter.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import multiprocessing
+import os
+import select
+import signal
+import threading
+import time
+
+SINGLE_THREAD_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
+def fresh_context():
+    """The multiprocessing context of worker processes (fork server preloading trainss, else spawn)."""
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        context = multiprocessing.get_context("forkserver")
+        context.set_forkserver_preload(["trainss"])
+        return context
+    return multiprocessing.get_context("spawn")
+
+
+def exit_with_parent(parent: int) -> None:
+    """Initializer of a worker: ignore Ctrl-C and exit as soon as process ``parent`` is gone.
+
+    The parent stops its workers on Ctrl-C or SIGTERM; when it is killed outright (SIGKILL, the
+    out-of-memory killer) nothing reaches them, since their parent is the fork server, so each
+    watches the parent itself (a pidfd on Linux, else polling) and exits with it, which also
+    lets the fork server and the resource tracker end.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(target=_exit_with, args=(parent,), daemon=True, name="trainss-parent-watch").start()
+
+
+def _exit_with(parent: int) -> None:
+    try:
+        handle = os.pidfd_open(parent)
+    except (AttributeError, OSError):  # not Linux >= 5.3: poll
+        while _alive(parent):
+            time.sleep(0.5)
+    else:
+        select.select([handle], [], [])  # readable once the parent has exited
+    os._exit(1)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+@contextlib.contextmanager
+def single_threaded_children():
+    """Environment in which worker processes (and the fork server) start: one BLAS thread each."""
+    saved = {key: os.environ.get(key) for key in SINGLE_THREAD_ENV}
+    os.environ.update(SINGLE_THREAD_ENV)
+    try:
+        yield
+    finally:
+        for key, value in saved.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
