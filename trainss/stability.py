@@ -11,8 +11,10 @@ Price (2008) studies.
 
 All eigenvalues are those of the first-order system x' = A x in SI units
 (1/s): A(U) comes from the exact speed polynomial of `trainss.speed_model`
-(or `trainss.plant.first_order` for other parameters); the one eigen-solve is
-`eigensystem`.
+(or `trainss.plant.first_order` for other parameters). The eigen-solves, the
+one instability tolerance and the location of crossings by Newton's method
+live in the private module `trainss._critical`, shared with
+`trainss.stability_map`.
 """
 
 from __future__ import annotations
@@ -22,95 +24,20 @@ from dataclasses import dataclass, field
 from typing import Any, Iterable
 
 import numpy as np
-import scipy.linalg
 import scipy.optimize
 
 from ._arguments import check_params
 from ._checks import monotonic_grid, parameter_field, speed_scan
+from ._critical import eigensystem, first_loss, losses, unstable_count
 from ._limits import locus_bytes, require_memory
 from .errors import InputError, InputTypeError
-from .model import TERM_GROUPS, SpeedModel, TrainMatrices, assemble, resolve_terms, speed_model
+from .model import TERM_GROUPS, assemble, resolve_terms, speed_model
 from .parameters import TrainParameters
 from .plant import first_order
 
-__all__ = ["Modes", "modes", "EigenLoci", "eigen_loci", "Onset", "onsets", "ONSET_TYPES"]
+__all__ = ["Modes", "modes", "EigenLoci", "eigen_loci", "Onset", "onsets", "first_onset", "ONSET_TYPES"]
 
-ONSET_TYPES = ("flutter", "divergence")
-
-# An eigenvalue is unstable when Re(s) > _UNSTABLE_TOL * max(1, max|s|): far above the
-# round-off of the eigen-solve (about 1e-16 |s| for these trains, measured), small enough
-# that the bias it puts on a bisected onset speed is well below 1e-6 relative.
-_UNSTABLE_TOL = 1e-11
-# Bisection stops when the bracket is below this fraction of the speed (the contract is 1e-6).
-_BISECTION_RTOL = 1e-7
-_BISECTION_ATOL = 1e-9  # m/s, for onsets at (nearly) zero speed
-
-
-# ---- the one eigen-solve ----------------------------------------------------------------
-def eigensystem(A: np.ndarray, vectors: bool = False):
-    """Eigenvalues (and right eigenvectors) of a state matrix ``A``.
-
-    Every eigenvalue of this module and of `trainss.sweep` comes from here, so
-    that a faster path for long trains (sparse shift-invert near the imaginary
-    axis) lives in one place. An internal API shared with `trainss.sweep`
-    (not in ``__all__``).
-
-    Parameters
-    ----------
-    A : ndarray, shape (n, n)
-        State matrix of x' = A x, 1/s.
-    vectors : bool
-        Also return the right eigenvectors.
-
-    Returns
-    -------
-    eigenvalues : ndarray, shape (n,), complex
-    vectors : ndarray, shape (n, n), complex
-        Right eigenvectors as columns; only when ``vectors`` is true.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from trainss.stability import eigensystem
-    >>> np.sort_complex(eigensystem(np.array([[0.0, 1.0], [-4.0, 0.0]])))
-    array([0.-2.j, 0.+2.j])
-    """
-    if vectors:
-        return scipy.linalg.eig(A, check_finite=False)
-    return scipy.linalg.eigvals(A, check_finite=False)
-
-
-def _instability_threshold(eigs: np.ndarray) -> float:
-    return _UNSTABLE_TOL * max(1.0, float(np.max(np.abs(eigs), initial=0.0)))
-
-
-def unstable_count(eigs: np.ndarray) -> int:
-    """Number of eigenvalues with Re(s) above the instability threshold.
-
-    The threshold is 1e-11 max(1, max|s|) (1/s), far above the eigen-solve's
-    round-off. An internal API shared with `trainss.sweep` (not in ``__all__``).
-
-    Parameters
-    ----------
-    eigs : ndarray, complex
-        Eigenvalues s, 1/s.
-
-    Returns
-    -------
-    int
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from trainss.stability import unstable_count
-    >>> unstable_count(np.array([-1.0 + 2j, 1e-14 + 3j, 0.5 + 0j]))
-    1
-    """
-    return int(np.count_nonzero(eigs.real > _instability_threshold(eigs)))
-
-
-def _unstable_count_at(family: SpeedModel, U: float) -> int:
-    return unstable_count(eigensystem(family.state_matrix(U)))
+ONSET_TYPES = ("flutter", "divergence", "unstable")
 
 
 # ---- modes at one operating point -------------------------------------------------------
@@ -245,8 +172,8 @@ class EigenLoci(_EigenvalueViews):
 
     @property
     def stable(self) -> np.ndarray:
-        """True where no eigenvalue has a positive real part (round-off aside)."""
-        return np.array([unstable_count(e) == 0 for e in self.eigenvalues])
+        """True where no eigenvalue grows (by the instability tolerance of `onsets`)."""
+        return unstable_count(self.eigenvalues) == 0
 
     def plot(self, **kwargs: Any):
         """Re(s) and Im(s) versus the parameter, stable regions shaded.
@@ -494,14 +421,17 @@ class Onset:
     Attributes
     ----------
     type : str
-        ``"flutter"`` (a complex pair crosses into the right half-plane) or
-        ``"divergence"`` (a real eigenvalue crosses zero).
+        ``"flutter"`` (a complex pair crosses into the right half-plane),
+        ``"divergence"`` (a real eigenvalue crosses zero) or ``"unstable"``
+        (the train is already unstable at the first speed of the range:
+        ``U_mps`` is that speed and the mode is the fastest-growing one).
     U_mps : float
-        Critical speed, m/s (bisected to 1e-6 relative).
+        Critical speed, m/s (located to 1e-6 relative).
     f_hz : float
         Frequency of the critical mode, Hz (0 for divergence).
     eigenvalue : complex
-        The critical eigenvalue just past the onset, 1/s.
+        The critical eigenvalue just past the onset, 1/s (for ``"unstable"``,
+        the fastest-growing eigenvalue at ``U_mps``).
     shape : ndarray, shape (2 N,), complex
         Critical mode shape (y_1, alpha_1, ..., y_N, alpha_N), m and rad,
         scaled so that the largest car-end lateral displacement is 1 m.
@@ -512,7 +442,9 @@ class Onset:
         the group's forces on the neutral oscillation of that shape; for
         divergence, the work -q^T K_g q / 2 of its static forces on the
         buckling shape. The values add up to zero at the onset (the stability
-        boundary is where the energy fed equals the energy dissipated).
+        boundary is where the energy fed equals the energy dissipated); for
+        ``"unstable"`` they add up to the (positive) net energy fed into the
+        growing mode.
 
     Examples
     --------
@@ -542,92 +474,47 @@ class Onset:
         return {"type": self.type, "U_mps": float(self.U_mps), "f_hz": float(self.f_hz)}
 
 
-def _bisect(family: SpeedModel, lo: float, hi: float, count_lo: int) -> tuple[float, float]:
-    """Shrink [lo, hi] around the first speed with more than count_lo unstable eigenvalues."""
-    while hi - lo > max(_BISECTION_RTOL * abs(hi), _BISECTION_ATOL):
-        mid = 0.5 * (lo + hi)
-        if _unstable_count_at(family, mid) > count_lo:
-            hi = mid
-        else:
-            lo = mid
-    return lo, hi
+_COEFFICIENTS = ("M", "C0", "C1", "K0", "K1", "K2")
 
 
-def _scan(family: SpeedModel, speeds: np.ndarray, first_only: bool,
-          counts: np.ndarray | None = None) -> list[tuple[float, float]]:
-    """(speed just past, bracket centre) of each loss of stability on the grid."""
-    if counts is None:
-        counts = np.array([_unstable_count_at(family, U) for U in speeds])
-    found: list[tuple[float, float]] = []
-    for i in range(speeds.size - 1):
-        lo, hi, count_lo = float(speeds[i]), float(speeds[i + 1]), int(counts[i])
-        while counts[i + 1] > count_lo:
-            lo_b, hi_b = _bisect(family, lo, hi, count_lo)
-            found.append((hi_b, 0.5 * (lo_b + hi_b)))
-            if first_only:
-                return found
-            lo, count_lo = hi_b, _unstable_count_at(family, hi_b)
-            if hi_b >= hi:
-                break
-    return found
+class _GroupMatrices:
+    """The speed-polynomial coefficients of each term group (and of the structure).
+
+    A group's coefficients are those of the train minus those of the train
+    without the group, both exact speed polynomials, so the energy at any
+    speed costs a few quadratic forms and no assembly.
+    """
+
+    def __init__(self, params: TrainParameters, without: Iterable[str] | str, sparse: bool = False):
+        dropped = resolve_terms(without)
+        full = speed_model(params, without=tuple(dropped), sparse=sparse)
+        self.groups = {}
+        for group in TERM_GROUPS:
+            if group not in dropped:
+                rest = speed_model(params, without=tuple(dropped | {group}), sparse=sparse)
+                self.groups[group] = {name: getattr(full, name) - getattr(rest, name) for name in _COEFFICIENTS}
+        structure = speed_model(params, without=TERM_GROUPS, sparse=sparse)
+        self.groups["structure"] = {name: getattr(structure, name) for name in _COEFFICIENTS}
+
+    def work_per_cycle(self, U: float, shape: np.ndarray, omega: float) -> dict[str, float]:
+        """Energy (J) each group feeds per cycle into a mode ``shape`` at ``U`` and ``omega``."""
+        energies = {}
+        for group, X in self.groups.items():
+            form = {name: complex(shape.conj() @ (X[name] @ shape)) for name in _COEFFICIENTS}
+            K = form["K0"] + U * form["K1"] + U * U * form["K2"]
+            if omega > 0:
+                # work of f_g = -(M_g q'' + C_g q' + K_g q) on q = Re(shape e^{i omega t}) over 2 pi/omega
+                C = form["C0"] + U * form["C1"]
+                energies[group] = float(-math.pi * (K - omega**2 * form["M"] + 1j * omega * C).imag)
+            else:
+                energies[group] = float(-0.5 * K.real)
+        return energies
 
 
-def _critical_eigen(family: SpeedModel, U: float) -> tuple[complex, np.ndarray]:
-    """The eigenvalue that has just crossed (smallest positive real part) and its vector."""
-    eigs, vecs = eigensystem(family.state_matrix(U), vectors=True)
-    threshold = _instability_threshold(eigs)
-    unstable = np.flatnonzero(eigs.real > threshold)
-    newest = unstable[np.argmin(eigs.real[unstable])]
-    partner = unstable[np.argmin(np.abs(eigs[unstable] - eigs[newest].conjugate()))]
-    chosen = newest if eigs[newest].imag >= 0 else partner
-    return complex(eigs[chosen]), vecs[:, chosen]
-
-
-def _onset_type(eigenvalue: complex) -> str:
-    oscillates = abs(eigenvalue.imag) > _UNSTABLE_TOL * max(1.0, abs(eigenvalue))
-    return "flutter" if oscillates else "divergence"
-
-
-def _group_matrices(params: TrainParameters, without: tuple[str, ...]) -> dict[str, TrainMatrices]:
-    """M, C, K of each term group (and of the structure), by switching it off and differencing."""
-    dropped = resolve_terms(without)
-    full = assemble(params, without=tuple(dropped))
-    groups: dict[str, TrainMatrices] = {}
-    for group in TERM_GROUPS:
-        if group in dropped:
-            continue
-        rest = assemble(params, without=tuple(dropped | {group}))
-        groups[group] = TrainMatrices(M=full.M - rest.M, C=full.C - rest.C, K=full.K - rest.K,
-                                      B=full.B, n_cars=full.n_cars)
-    groups["structure"] = assemble(params, without=TERM_GROUPS)
-    return groups
-
-
-def _energy_per_cycle(params: TrainParameters, without: tuple[str, ...], shape: np.ndarray,
+def _energy_per_cycle(params: TrainParameters, without: Iterable[str] | str, shape: np.ndarray,
                       omega: float) -> dict[str, float]:
-    energies = {}
-    for group, mats in _group_matrices(params, without).items():
-        if omega > 0:
-            # work of f_g = -(M_g q'' + C_g q' + K_g q) on q = Re(shape e^{i omega t}) over 2 pi/omega
-            Z = mats.K - omega**2 * mats.M + 1j * omega * mats.C
-            energies[group] = float(-math.pi * np.imag(shape.conj() @ Z @ shape))
-        else:
-            energies[group] = float(-0.5 * np.real(shape.conj() @ mats.K @ shape))
-    return energies
-
-
-def _onset_at(family: SpeedModel, U_past: float, U_c: float) -> Onset:
-    eigenvalue, vector = _critical_eigen(family, U_past)
-    params = family.params
-    ndof = 2 * params.n_cars
-    shape = _normalised_shapes(vector[:ndof, None], params.per_car("car_length") / 2)[:, 0]
-    kind = _onset_type(eigenvalue)
-    omega = abs(eigenvalue.imag) if kind == "flutter" else 0.0
-    if kind == "divergence":
-        shape = shape.real.astype(complex)
-    energy = _energy_per_cycle(params.replace(U=float(U_past)), family.without, shape, omega)
-    return Onset(type=kind, U_mps=float(U_c), f_hz=omega / (2 * np.pi), eigenvalue=eigenvalue,
-                 shape=shape, energy_per_cycle=energy)
+    """Energy per cycle of each term group on a mode of ``shape`` at ``params.U``."""
+    return _GroupMatrices(params, without).work_per_cycle(params.U, shape, omega)
 
 
 def onsets(params: TrainParameters, speed_range: Any, *,
@@ -635,13 +522,20 @@ def onsets(params: TrainParameters, speed_range: Any, *,
     """Every loss of stability of the finite train in a speed range.
 
     The eigenvalues are computed on the grid ``speed_range``; in each interval
-    where the number of unstable eigenvalues grows, bisection locates the
-    speed to 1e-6 relative. A complex pair entering the right half-plane is
-    flutter, a real eigenvalue crossing zero is divergence. An interval in
-    which one mode restabilises while another destabilises is not resolved:
-    refine the grid to see such events. Modes already unstable at the first
-    speed are not onsets. An eigenvalue counts as unstable when its real part
-    exceeds 1e-11 max(1, max|s|) (1/s), far above the eigen-solve's round-off.
+    where the number of unstable eigenvalues grows, the crossings of the
+    imaginary axis are located by Newton's method on the crossing condition
+    (flutter: P(i omega, U) v = 0; divergence: K(U) v = 0), started from the
+    modes unstable at the interval's upper speed, to 1e-6 relative or better;
+    where Newton does not account for the whole rise, the interval is bisected.
+    A complex pair entering the right half-plane is flutter, a real eigenvalue
+    crossing zero is divergence. An interval in which one mode restabilises
+    while another destabilises is not resolved: refine the grid to see such
+    events. A train already unstable at the first speed gives a first onset of
+    type ``"unstable"`` at that speed (its fastest-growing mode); later onsets
+    are the further losses. An eigenvalue counts as unstable when its real
+    part exceeds 1e-11 max(1, max|s|) (1/s), far above the eigen-solve's
+    round-off, and it is not numerically zero (|s| > 1.5e-8 max(1, max|s|):
+    the double zeros of a train without supports at rest are marginal).
 
     Parameters
     ----------
@@ -664,57 +558,77 @@ def onsets(params: TrainParameters, speed_range: Any, *,
     >>> found = onsets(preset("sakuma2008-table1-air"), np.arange(0, 300, 10.0))
     >>> [(o.type, round(o.U_mps, 1), round(o.f_hz, 3)) for o in found]
     [('flutter', 223.9, 0.726), ('flutter', 223.9, 0.735), ('flutter', 241.5, 0.708)]
+    >>> onsets(preset("sakuma2008-table1-air"), [250.0, 300.0])[0].type
+    'unstable'
     """
     check_params(params)
     speeds = speed_scan("speed_range", speed_range)
     resolve_terms(without)
-    family = speed_model(params, without=without)
-    return tuple(_onset_at(family, past, centre) for past, centre in _scan(family, speeds, False))
+    model = speed_model(params, without=without)
+    found = losses(model, speeds)
+    if not found:
+        return ()
+    groups = _GroupMatrices(params, model.without)
+    return tuple(_onset(params, groups, loss) for loss in found)
 
 
-def first_onset(family: SpeedModel, speeds: np.ndarray,
-                counts: np.ndarray | None = None) -> tuple[float, str, float]:
-    """The first loss of stability on an ascending speed grid.
+def _onset(params: TrainParameters, groups: _GroupMatrices, loss) -> Onset:
+    """The `Onset` of a located loss of stability: its normalised shape and energies."""
+    shape = _normalised_shapes(loss.shape[:, None], params.per_car("car_length") / 2)[:, 0]
+    return Onset(type=loss.kind, U_mps=float(loss.U), f_hz=loss.omega / (2 * np.pi), eigenvalue=loss.eigenvalue,
+                 shape=shape, energy_per_cycle=groups.work_per_cycle(float(loss.U), shape, loss.omega))
 
-    A train already unstable at the first speed gives that speed and type
-    ``"unstable"``; a train stable on the whole grid gives (NaN, ``"none"``,
-    NaN). An internal API shared with `trainss.sweep` (not in ``__all__``).
+
+def first_onset(params: TrainParameters, speed_range: Any, *,
+                without: Iterable[str] | str = ()) -> Onset | None:
+    """The first loss of stability in a speed range, any train length.
+
+    Short trains (4N <= 200 states) or trains whose cars differ: the grid is
+    scanned with dense spectra, lowest speed first, and the crossing located
+    by Newton's method (the first onset of `onsets`). Longer trains of
+    identical cars: banded solves only. At each grid speed the eigenvalues
+    near the modes where an instability is predicted are found by shift-invert
+    Arnoldi (`trainss.solvers.eigenvalues_near`): the rightmost modes of a
+    40-car train and those nearest s = 0 (a divergence is preceded by a mode
+    whose frequency falls to zero), and the infinite train's rightmost Bloch
+    waves. The first grid speed where one grows brackets the onset, which
+    Newton's method locates on the banded crossing condition. Up to 1000
+    states (250 cars) the result is checked by dense spectra at the grid
+    speeds around it (and the grid scanned densely where they disagree).
+    Beyond that an instability of a mode none of those predictions is near
+    would go unseen: the route rests on a long train's critical modes being
+    its end-car modes, which a 40-car train already has, or its band modes,
+    which the Bloch waves give (docs/performance.md).
 
     Parameters
     ----------
-    family : SpeedModel
-        The train's speed polynomial (`trainss.speed_model`).
-    speeds : ndarray
-        Ascending speeds, m/s (as `trainss._checks.speed_scan` returns them).
-    counts : ndarray of int, optional
-        `unstable_count` at every speed, when already known.
+    params : TrainParameters
+        The train; its ``U`` is ignored.
+    speed_range : array_like
+        Strictly monotonic speeds, m/s (at least two, >= 0).
+    without : iterable of str
+        Term groups to switch off (see `trainss.model`).
 
     Returns
     -------
-    critical_speed : float
-        m/s, bisected to 1e-6 relative.
-    type : str
-        ``"flutter"``, ``"divergence"``, ``"unstable"`` or ``"none"``.
-    f_hz : float
-        Frequency of the critical mode, Hz (0 for divergence).
+    Onset or None
+        The first onset, of type ``"unstable"`` when the train is unstable at
+        the first speed; None when it is stable at every speed of the range.
 
     Examples
     --------
     >>> import numpy as np
-    >>> from trainss import preset, speed_model
-    >>> from trainss.stability import first_onset
-    >>> U, kind, f = first_onset(speed_model(preset("sakuma2008-table1-air")), np.arange(0.0, 300.0, 10.0))
-    >>> round(U, 1), kind, round(f, 3)
-    (223.9, 'flutter', 0.726)
+    >>> from trainss import first_onset, preset
+    >>> onset = first_onset(preset("sakuma2008-table1-air", n_cars=300), np.arange(300.0, 401.0, 10.0))
+    >>> onset.type, round(onset.U_mps, 2)
+    ('divergence', 355.18)
+    >>> first_onset(preset("sakuma2008-table1-vacuum"), [0.0, 100.0]) is None
+    True
     """
-    if counts is None:
-        counts = np.array([_unstable_count_at(family, U) for U in speeds])
-    if counts[0] > 0:
-        return float(speeds[0]), "unstable", math.nan
-    found = _scan(family, speeds, True, counts)
-    if not found:
-        return math.nan, "none", math.nan
-    past, centre = found[0]
-    eigenvalue, _ = _critical_eigen(family, past)
-    kind = _onset_type(eigenvalue)
-    return float(centre), kind, abs(eigenvalue.imag) / (2 * np.pi) if kind == "flutter" else 0.0
+    check_params(params)
+    speeds = speed_scan("speed_range", speed_range)
+    dropped = tuple(sorted(resolve_terms(without)))
+    loss = first_loss(params, speeds, dropped)
+    if loss is None:
+        return None
+    return _onset(params, _GroupMatrices(params, dropped, sparse=4 * params.n_cars > 200), loss)

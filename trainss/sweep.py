@@ -9,7 +9,10 @@ as a netCDF-3 file (``engine="scipy"``, so any netCDF reader opens it).
 The work is split into chunks of grid columns (a column is one combination of
 the non-speed fields, with all its speeds). Chunks run serially, in local
 processes, or on an existing Dask cluster, through the same pure function, so
-the three give identical results. With ``out`` set, every finished chunk is
+the three give identical results. Without ``U`` swept, a chunk holds whole
+rows of the last field and each column's first onset is continued from its
+neighbour's within the chunk (Newton's method on the crossing condition and a
+global check; `trainss._critical.first_onsets`). With ``out`` set, every finished chunk is
 written atomically into ``<out>.parts/``; ``resume=True`` reuses those parts,
 so an interrupted map recomputes nothing that had finished. The final file is
 written to a temporary name and moved into place, so a crash never leaves a
@@ -37,12 +40,12 @@ import numpy as np
 from ._arguments import check_params
 from ._checkpoints import Checkpoints, OutputLock, fingerprint_of, remove_stale_temporaries, temporary_path
 from ._checks import monotonic_grid, parameter_field, positive_int, speed_scan
+from ._critical import first_onsets
 from ._limits import dense_state_bytes, require_memory
 from ._processes import exit_with_parent, fresh_context, single_threaded_children
 from .errors import InputError, InputTypeError, RunError
 from .model import resolve_terms, speed_model
 from .parameters import TrainParameters
-from .stability import eigensystem, first_onset, unstable_count
 
 __all__ = ["stability_map", "ONSET_CODES", "DEFAULT_SPEEDS"]
 
@@ -54,6 +57,12 @@ DEFAULT_SPEEDS = np.arange(0.0, 601.0, 1.0)
 
 _FORMAT = "trainss-stability-map-2"  # 2: fingerprinted chunks, a lock
 _TARGET_CHUNKS = 64  # chunks per map; fixed by the grid alone so a resumed run splits the same way
+# Without U swept, a chunk holds whole rows of the last swept field when a row is at most
+# this many times the target chunk: each row is then one continuation line, and each row
+# after a chunk's first starts from the row above. A scan costs about ten continued columns,
+# hence at least _MIN_CONTINUED_COLUMNS columns per chunk.
+_ROW_CHUNK_FACTOR = 4
+_MIN_CONTINUED_COLUMNS = 100
 _CONNECT_TIMEOUT = "3s"
 
 
@@ -123,27 +132,64 @@ def _check_scheduler(scheduler: str | None) -> str:
 
 
 # ---- the work of one chunk (a pure function, the same on every scheduler) -----------------
-def _column_result(params: TrainParameters, U_values: np.ndarray | None, speeds: np.ndarray,
-                   without: tuple[str, ...], n_modes: int) -> dict[str, np.ndarray]:
-    family = speed_model(params, without=without)
-    at = U_values if U_values is not None else np.array([params.U])
-    eigs = np.full((at.size, n_modes), np.nan + 1j * np.nan)
-    counts = np.empty(at.size, dtype=int)
-    for i, U in enumerate(at):
-        values = eigensystem(family.state_matrix(U))
-        eigs[i, :values.size] = values[np.lexsort((values.real, values.imag))]
-        counts[i] = unstable_count(values)
-    reuse = U_values is not None and np.array_equal(U_values, speeds)
-    critical, kind, f_hz = first_onset(family, speeds, counts if reuse else None)
-    return {"eigenvalues": eigs, "critical_speed": np.float64(critical),
-            "onset_type": np.int8(ONSET_CODES[kind]), "critical_f_hz": np.float64(f_hz)}
+def _chunk_columns(n_columns: int, row_length: int, u_swept: bool) -> int:
+    """Columns per chunk (fixed by the grid alone, so a resumed run splits the same way).
+
+    With U swept every column's spectra are solved at every speed anyway:
+    about n_columns / _TARGET_CHUNKS columns. Otherwise each column's onset is
+    continued from its neighbour's and each chunk's first column is scanned,
+    so chunks hold whole rows of the last swept field (at least
+    _MIN_CONTINUED_COLUMNS columns), or even pieces of a longer row.
+    """
+    target = max(1, math.ceil(n_columns / _TARGET_CHUNKS))
+    if u_swept:
+        return target
+    target = max(target, _MIN_CONTINUED_COLUMNS)
+    if row_length <= _ROW_CHUNK_FACTOR * target:
+        return row_length * max(1, round(target / row_length))
+    return math.ceil(row_length / math.ceil(row_length / (_ROW_CHUNK_FACTOR * target)))
+
+
+def _parents(first_column: int, count: int, row_length: int) -> list[int | None]:
+    """The continuation neighbour of each column of a chunk: the one before it in its row, or
+    for a row's first column the first column of the row above, when in the chunk."""
+    parents: list[int | None] = []
+    for i in range(count):
+        if (first_column + i) % row_length:
+            parents.append(i - 1 if i > 0 else None)
+        else:
+            parents.append(i - row_length if i >= row_length else None)
+    return parents
 
 
 def _compute_chunk(task: dict) -> dict[str, np.ndarray]:
-    """Results of a list of columns; the unit of work of every scheduler."""
-    rows = [_column_result(p, task["U_values"], task["speeds"], task["without"], task["n_modes"])
-            for p in task["columns"]]
-    return {key: np.stack([row[key] for row in rows]) for key in rows[0]} | {"index": task["index"]}
+    """Results of a run of columns; the unit of work of every scheduler.
+
+    Every column's eigenvalues at its U values (``U_values``, or its own U)
+    and its first onset on ``speeds``: continued from its neighbour's within
+    the chunk (`trainss._critical.first_onsets`), which depends only on the
+    chunk's columns, so every scheduler gives the same numbers.
+    """
+    speeds, U_values, n_modes = task["speeds"], task["U_values"], task["n_modes"]
+    models = [speed_model(p, without=task["without"]) for p in task["columns"]]
+    eigs = np.full((len(models), 1 if U_values is None else U_values.size, n_modes), np.nan + 1j * np.nan)
+    grid_index = {float(U): i for i, U in enumerate(speeds)}
+    known = []  # the map's own spectra at grid speeds, reused by the onset search
+    for c, (model, params) in enumerate(zip(models, task["columns"])):
+        at = U_values if U_values is not None else np.array([params.U])
+        values = model.eigenvalues(at)
+        order = np.lexsort((values.real, values.imag), axis=-1)
+        eigs[c, :, :values.shape[1]] = np.take_along_axis(values, order, axis=-1)
+        known.append({grid_index[float(U)]: v for U, v in zip(at, values) if float(U) in grid_index})
+    row = task["row_length"]
+    above = [[i - row] if i >= row else [] for i in range(len(models))]
+    found = first_onsets(models, speeds, _parents(task["first_column"], len(models), row), known=known,
+                         neighbours=above)
+    return {"eigenvalues": eigs,
+            "critical_speed": np.array([r.U for r in found], dtype=np.float64),
+            "onset_type": np.array([ONSET_CODES[r.kind] for r in found], dtype=np.int8),
+            "critical_f_hz": np.array([r.f_hz for r in found], dtype=np.float64),
+            "index": task["index"]}
 
 
 # ---- checkpoints --------------------------------------------------------------------------
@@ -392,8 +438,11 @@ def stability_map(params: TrainParameters, sweep: Mapping[str, Iterable[float]],
     speeds : array_like, optional
         Speeds (m/s) scanned for the first onset of every combination of the
         other fields; default the ``U`` values when ``U`` is swept, otherwise
-        `DEFAULT_SPEEDS` (0 to 600 m/s, 1 m/s steps). The onset is then
-        bisected to 1e-6 relative.
+        `DEFAULT_SPEEDS` (0 to 600 m/s, 1 m/s steps). The onset is located
+        to 1e-6 relative in the first grid interval where the train is
+        unstable; without ``U`` swept each column's onset is continued from
+        its neighbour's, with a global check (`trainss._critical.first_onsets`;
+        docs/performance.md).
     without : iterable of str
         Term groups to switch off (see `trainss.model`).
     scheduler : None, "processes", "serial" or "tcp://host:port"
@@ -465,7 +514,9 @@ def stability_map(params: TrainParameters, sweep: Mapping[str, Iterable[float]],
     require_memory(f"a stability map of {n_points} points with {n_modes} eigenvalues each",
                    4 * 16.0 * n_points * n_modes + local * dense_state_bytes(n_modes))
     columns = _point_params(params, axes)
-    chunk_columns = max(1, math.ceil(len(columns) / _TARGET_CHUNKS))
+    others = [name for name in axes if name != "U"]
+    row_length = int(axes[others[-1]].size) if others else 1
+    chunk_columns = _chunk_columns(len(columns), row_length, "U" in axes)
     n_chunks = math.ceil(len(columns) / chunk_columns)
     description = _problem(params, axes, speeds, without, chunk_columns, n_modes)
     fingerprint = fingerprint_of(description)
@@ -496,6 +547,7 @@ def stability_map(params: TrainParameters, sweep: Mapping[str, Iterable[float]],
         stack.enter_context(_terminate_as_interrupt())
 
         tasks = [{"index": i, "columns": columns[i * chunk_columns:(i + 1) * chunk_columns],
+                  "first_column": i * chunk_columns, "row_length": row_length,
                   "U_values": U_values, "speeds": speeds, "without": without, "n_modes": n_modes}
                  for i in range(n_chunks) if i not in results]
 
