@@ -14,13 +14,14 @@ import os
 import re
 import resource
 
+import control
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import trainss
-from trainss import InputError, TrainParameters, TravellingForce, preset
+from trainss import BuffetingForce, InputError, TrainParameters, TravellingForce, preset
 from trainss.cli import main
 
 NUMBER_TEXTS = st.one_of(
@@ -85,20 +86,22 @@ COMMANDS = {
                         "--wavelength": NUMBER_TEXTS, "--C_E": NUMBER_TEXTS, "--speeds": RANGE_TEXTS,
                         "--band": NUMBER_TEXTS, "--n-speeds": NUMBER_TEXTS, "--seed": NUMBER_TEXTS}),
     "reproduce": (["reproduce", "--only", "no-such-analysis", "--no-progress"], {"--jobs": NUMBER_TEXTS}),
+    "buffeting": (["buffeting", *SMALL],
+                  {"--speeds": RANGE_TEXTS, "--strouhal": NUMBER_TEXTS, "--log-width": NUMBER_TEXTS,
+                   "--speed-ratio": NUMBER_TEXTS, "--C_E": NUMBER_TEXTS, "--max-memory": NUMBER_TEXTS}),
+    "buffeting-corcos": (["buffeting", "--coherence", "corcos", "--kappa", "2", *SMALL],
+                         {"--kappa": NUMBER_TEXTS, "--speeds": RANGE_TEXTS, "--strouhal": NUMBER_TEXTS}),
+    "design-active": (["design-active", "--speeds", "0:200:100", "--check-step", "20", "--critical-scan-max", "300",
+                       *SMALL],
+                      {"--speeds": RANGE_TEXTS, "--actuators": NUMBER_TEXTS, "--sensors": NUMBER_TEXTS,
+                       "--comfort-cars": NUMBER_TEXTS, "--force-limit": NUMBER_TEXTS,
+                       "--acceleration-scale": NUMBER_TEXTS, "--stroke-scale": NUMBER_TEXTS,
+                       "--sigma": NUMBER_TEXTS, "--check-step": NUMBER_TEXTS, "--critical-scan-max": NUMBER_TEXTS}),
+    "design-active-field": (["design-active", "--speeds", "0:200:100", "--check-step", "20",
+                             "--critical-scan-max", "300", *SMALL],
+                            {"--strouhal": NUMBER_TEXTS, "--log-width": NUMBER_TEXTS,
+                             "--speed-ratio": NUMBER_TEXTS, "--C_E": NUMBER_TEXTS}),
 }
-
-# Not yet here: `buffeting` and `design-active` (merged while this test was written). Their first runs
-# ended in tracebacks on options they do not validate yet (--C_E 1e300: OverflowError; --log-width 5e-324:
-# ZeroDivisionError; --check-step 5e-324, --critical-scan-max 1e308: OverflowError/ValueError; legal trains
-# such as beta = 0 or --sigma 3: LinAlgError from the Riccati solvers) and one grew past 6 GB; their entries,
-# for when those are fixed:
-#   "buffeting": (["buffeting", *SMALL], {"--speeds": RANGE_TEXTS, "--strouhal": NUMBER_TEXTS,
-#                 "--log-width": NUMBER_TEXTS, "--speed-ratio": NUMBER_TEXTS, "--C_E": NUMBER_TEXTS,
-#                 "--kappa": NUMBER_TEXTS}),
-#   "design-active": (["design-active", *SMALL], {"--speeds": RANGE_TEXTS, "--actuators": NUMBER_TEXTS,
-#                     "--force-limit": NUMBER_TEXTS, "--sigma": NUMBER_TEXTS, "--check-step": NUMBER_TEXTS,
-#                     "--critical-scan-max": NUMBER_TEXTS, "--strouhal": NUMBER_TEXTS, "--C_E": NUMBER_TEXTS}),
-
 
 @pytest.fixture(autouse=True)
 def bounded_memory(monkeypatch):
@@ -152,6 +155,44 @@ TRAIN = preset("sakuma2008-table2", n_cars=2)
 AIR = preset("sakuma2008-table1-air", n_cars=2)
 FORCE = TravellingForce(wavelength=30.0)
 FORCE_FIELDS = ("wavelength", "speed", "frequency", "C_E", "strouhal", "speed_ratio")
+FIELD = BuffetingForce()
+BUFFETING_FIELDS = {"speed_ratio": 0.8, "strouhal": 0.1, "log_width": 0.25, "C_E": 0.06}
+TABLE_FIELDS = {"table_f_hz": [1.0, 2.0, 3.0], "table_psd": [1.0, 2.0, 1.0], "table_speed_mps": 100.0}
+WEIGHTING_FIELDS = {"f1_hz": 0.4, "f2_hz": 100.0, "f3_hz": 2.0, "f4_hz": 2.0, "q4": 0.63, "gain": 1.0}
+TIMES = np.arange(50) * 0.01
+F_HZ = np.array([0.5, 1.0, 2.0, 4.0])
+ONE_CAR = preset("sakuma2008-table2", n_cars=1)
+DESIGN = {"speeds": [50.0, 100.0], "check_step": 25.0, "critical_scan_max": 200.0}
+DESIGN_FIELDS = {"speeds": [50.0, 100.0], "actuators": None, "sensors": None, "comfort_cars": None,
+                 "force_limit": 5e3, "acceleration_scale": 0.1, "stroke_scale": 1e-3, "sigma": 0.5,
+                 "check_step": 25.0, "critical_scan_max": 200.0, "sensor_noise": None, "method": "lqg"}
+
+
+def _one(defaults: dict, field: str, value) -> dict:
+    """``defaults`` with the entry that ``field`` picks (by its index) set to the hostile value."""
+    names = list(defaults)
+    return defaults | {names[FIELDS.index(field) % len(names)]: value}
+
+
+_DESIGNS: list = []
+
+
+def _active_design():
+    if not _DESIGNS:
+        _DESIGNS.append(trainss.design_active(ONE_CAR, **DESIGN))
+    return _DESIGNS[0]
+
+
+def _hostile_system(value, field: str):
+    """A stable second-order system with the hostile value in one of its matrices' entries."""
+    matrices = [np.array([[0.0, 1.0], [-1.0, -2.0]]), np.array([[0.0], [1.0]]), np.array([[1.0, 0.0]]),
+                np.zeros((1, 1))]
+    which = FIELDS.index(field) % 4
+    try:
+        matrices[which][-1, -1] = value
+        return control.ss(*matrices)
+    except (TypeError, ValueError):  # python-control refuses it itself: the system itself is the value
+        return value
 
 CALLS = {
     "TrainParameters": lambda v, f: TrainParameters(**{f: v}),
@@ -173,6 +214,48 @@ CALLS = {
     "dimensionless": lambda v, f: TRAIN.dimensionless(k0=v),
     "stability_map": lambda v, f: trainss.stability_map(AIR, {f: v}, speeds=[0.0, 100.0], scheduler="serial",
                                                         progress=False),
+    # random buffeting, comfort, active suspension, norms and plants
+    "BuffetingForce": lambda v, f: BuffetingForce(**_one(BUFFETING_FIELDS, f, v)),
+    "BuffetingForce corcos": lambda v, f: BuffetingForce(coherence="corcos", kappa=v),
+    "BuffetingForce table": lambda v, f: BuffetingForce(**_one(TABLE_FIELDS, f, v)),
+    "buffeting_response": lambda v, f: trainss.buffeting_response(TRAIN, FIELD, v),
+    "buffeting_response options": lambda v, f: trainss.buffeting_response(
+        TRAIN, FIELD, [80.0], **_one({"grid_density": 1.0, "positions": None, "keep_psd": False}, f, v)),
+    "buffeting_response field": lambda v, f: trainss.buffeting_response(
+        TRAIN, BuffetingForce(**_one(BUFFETING_FIELDS | {"C_E": 0.06}, f, v)), [80.0]),
+    "force_csd": lambda v, f: trainss.force_csd(TRAIN, FIELD, v),
+    "response_csd": lambda v, f: trainss.response_csd(TRAIN, FIELD, v),
+    "buffeting_forces": lambda v, f: trainss.buffeting_forces(TRAIN, FIELD, v),
+    "simulate_buffeting": lambda v, f: trainss.simulate_buffeting(TRAIN, FIELD, v),
+    "simulate_buffeting options": lambda v, f: trainss.simulate_buffeting(
+        TRAIN, FIELD, np.arange(0.0, 2.0, 0.01), **_one({"seed": 0, "lead_in_s": 1.0, "positions": None}, f, v)),
+    "comfort_quadrature": lambda v, f: trainss.comfort_quadrature(TRAIN, FIELD, v),
+    "lti_response": lambda v, f: trainss.lti_response(trainss.plant(TRAIN, "floor"), TRAIN, FIELD, f_hz=v),
+    "frequency_weighting": lambda v, f: trainss.frequency_weighting(**_one(WEIGHTING_FIELDS, f, v)),
+    "weighting_gain": lambda v, f: trainss.weighting_gain(v),
+    "apply_weighting": lambda v, f: trainss.apply_weighting(*_one({"signal": np.ones(50), "timepts": TIMES},
+                                                                  f, v).values()),
+    "weighted_rms_from_psd": lambda v, f: trainss.weighted_rms_from_psd(*_one({"f_hz": F_HZ, "psd": np.ones(4)},
+                                                                              f, v).values()),
+    "weighted_rms_from_signal": lambda v, f: trainss.weighted_rms_from_signal(
+        *_one({"signal": np.ones(50), "timepts": TIMES}, f, v).values()),
+    "en12299_lateral_comfort": lambda v, f: trainss.en12299_lateral_comfort(
+        np.ones(50), TIMES, **_one({"window_s": 0.1, "percentile": 95.0, "settle_s": 0.0}, f, v)),
+    "sperling_lateral_factor": lambda v, f: trainss.sperling_lateral_factor(v),
+    "sperling_wz_sinusoid": lambda v, f: trainss.sperling_wz_sinusoid(*_one({"amplitude": 0.1, "f_hz": 2.0},
+                                                                            f, v).values()),
+    "sperling_wz": lambda v, f: trainss.sperling_wz(*_one({"f_hz": F_HZ, "psd": np.ones(4)}, f, v).values()),
+    "design_active": lambda v, f: trainss.design_active(ONE_CAR, **DESIGN | _one(DESIGN_FIELDS, f, v)),
+    "design_active field": lambda v, f: trainss.design_active(
+        ONE_CAR, **DESIGN, field=BuffetingForce(**_one(BUFFETING_FIELDS | {"C_E": 0.06}, f, v))),
+    "ActiveDesign.controller": lambda v, f: _active_design().controller(v),
+    "ActiveDesign.closed_loop": lambda v, f: _active_design().closed_loop(v),
+    "h2_norm": lambda v, f: trainss.h2_norm(v),
+    "h2_norm system": lambda v, f: trainss.h2_norm(_hostile_system(v, f)),
+    "plant": lambda v, f: trainss.plant(TRAIN, **_one({"outputs": "centre", "inputs": "forces", "scale": None,
+                                                       "output_cars": None}, f, v)),
+    "plant actuators": lambda v, f: trainss.plant(TRAIN, "floor", inputs=("forces", "actuators"), actuators=v),
+    "plant scale": lambda v, f: trainss.plant(TRAIN, scale={("length", "angle", "force")[FIELDS.index(f) % 3]: v}),
 }
 
 
@@ -187,3 +270,56 @@ def test_public_functions_refuse_hostile_values_with_input_errors(name, monkeypa
             pass
 
     call()
+
+
+# ---- the defects the fuzz of buffeting and design-active found, one call each -----------------------
+@pytest.mark.parametrize("call, names", [
+    # the field's force, frequencies or convection speed beyond double range at this train
+    (lambda: trainss.buffeting_response(TRAIN, BuffetingForce(C_E=1e300)), ("C_E", "F_E")),
+    (lambda: trainss.buffeting_response(TRAIN, BuffetingForce(strouhal=1e308)), ("strouhal", "f_E")),
+    (lambda: trainss.buffeting_response(TRAIN, BuffetingForce(strouhal=5e-324)), ("strouhal", "f_E")),
+    (lambda: trainss.buffeting_response(TRAIN, BuffetingForce(speed_ratio=5e-324)), ("speed_ratio", "V_E")),
+    (lambda: trainss.buffeting_response(TRAIN, FIELD, [1e30]), ("F_E", "1e+30")),
+    (lambda: BuffetingForce(log_width=1e300), ("log_width", "1e+300")),
+    (lambda: BuffetingForce(log_width=5e-324), ("log_width", "5e-324")),
+    (lambda: trainss.design_active(ONE_CAR, **DESIGN, field=BuffetingForce(C_E=1e300)), ("C_E", "F_E")),
+    # arrays of the wrong type or shape
+    (lambda: trainss.buffeting_response(TRAIN, FIELD, "abc"), ("speeds",)),
+    (lambda: trainss.buffeting_response(TRAIN, FIELD, 1j), ("speeds",)),
+    (lambda: trainss.force_csd(TRAIN, FIELD, {"a": 1}), ("f_hz",)),
+    (lambda: trainss.response_csd(TRAIN, FIELD, "abc"), ("f_hz",)),
+    (lambda: trainss.buffeting_forces(TRAIN, FIELD, 1j), ("timepts",)),
+    (lambda: BuffetingForce(table_f_hz=[1.0, 2.0, 3.0], table_psd={"a": 1}), ("table_psd",)),
+    (lambda: trainss.weighting_gain("abc"), ("f_hz",)),
+    (lambda: trainss.apply_weighting("abc", TIMES), ("signal",)),
+    (lambda: trainss.weighted_rms_from_signal(np.ones(50), "abc"), ("timepts",)),
+    (lambda: trainss.sperling_lateral_factor(1j), ("f_hz",)),
+    (lambda: trainss.plant(TRAIN, 1e300), ("outputs",)),
+    (lambda: trainss.h2_norm(control.ss([[0.0, 1.0], [-1.0, -8e210]], [[0.0], [1.0]], [[1.0, 0.0]], 0.0)),
+     ("sys", "finite")),
+    # work too large, refused before it starts
+    (lambda: trainss.buffeting_response(TRAIN, FIELD, [80.0], grid_density=1e300), ("grid_density",)),
+    (lambda: trainss.simulate_buffeting(TRAIN, FIELD, np.arange(0.0, 2.0, 0.01), lead_in_s=6.6e16),
+     ("lead_in_s",)),
+    (lambda: trainss.buffeting_response(preset("sakuma2008-table2", n_cars=200_000), FIELD), ("memory",)),
+    (lambda: trainss.design_active(ONE_CAR, **DESIGN | {"critical_scan_max": 1e300}), ("critical_scan_max",)),
+    # designs the Riccati equations cannot give: refused with the reason
+    (lambda: trainss.design_active(ONE_CAR, **DESIGN | {"speeds": [0.6]}), ("sigma", "disturbance")),
+    (lambda: trainss.design_active(ONE_CAR, **DESIGN | {"sigma": 3.0}), ("sigma", "disturbance")),
+    (lambda: trainss.design_active(TRAIN.replace(C_b=7e16), **DESIGN), ("C_b",)),
+])
+def test_fuzz_findings_are_input_errors_naming_the_argument(call, names):
+    with pytest.raises(InputError) as caught:
+        call()
+    assert all(name in str(caught.value) for name in names), str(caught.value)
+
+
+@pytest.mark.parametrize("argv", [
+    ["buffeting", *SMALL, "--set", "beta=0"],          # unstable at its only speed: no grid change to report
+    ["buffeting", *SMALL, "--set", "k_f=0", "--coherence", "corcos", "--kappa", "2"],
+])
+def test_buffeting_of_an_unstable_train_prints_no_nan(argv, capsys):
+    assert main(argv) == 0
+    out, err = capsys.readouterr()
+    assert "unstable" in out and not re.search(r"\bnan\b", out, flags=re.IGNORECASE), out
+    assert "All-NaN" not in err, err
