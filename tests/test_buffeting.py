@@ -311,7 +311,7 @@ def test_results_to_xarray_dict_and_plot():
 
 
 @pytest.mark.parametrize("make, match", [
-    (lambda: BuffetingForce(log_width=0.0), r"log_width = 0.0 .*\(0, inf\)"),
+    (lambda: BuffetingForce(log_width=0.0), r"log_width = 0.0 .*\[1e-06, 4\]"),
     (lambda: BuffetingForce(log_width=-1.0), r"log_width = -1.0"),
     (lambda: BuffetingForce(coherence="corcos", kappa=0.0), r"kappa = 0.0 .*\(0, inf\)"),
     (lambda: BuffetingForce(coherence="corcos", kappa=-2.0), r"kappa = -2.0"),
@@ -328,14 +328,14 @@ def test_results_to_xarray_dict_and_plot():
     (lambda: BuffetingForce(C_E=-0.1), r"C_E = -0.1 .*\[0, inf\)"),
     (lambda: buffeting_response(TABLE2, BuffetingForce(), positions={"seat": 13.0}),
      r"positions\['seat'\] = 13.0 m on car 1 is outside the car; allowed range \[-12.5, 12.5\] m"),
-    (lambda: buffeting_response(TABLE2, BuffetingForce(), [-5.0]), r"speeds = .* \(0, inf\) m/s"),
+    (lambda: buffeting_response(TABLE2, BuffetingForce(), [-5.0]), r"speeds\[0\] = -5.0 .* \(0, inf\) m/s"),
     (lambda: buffeting_response(TABLE2, BuffetingForce(), grid_density=0.0), r"grid_density = 0.0"),
     (lambda: buffeting_response(TABLE2.replace(n_cars=65), BuffetingForce(coherence="corcos", kappa=1.0)),
      r"n_cars = 65 is out of range, allowed range 1..64"),
     (lambda: BuffetingForce().psd(TABLE2.replace(U=0.0), 1.0), r"needs a moving train; U = 0.0"),
     (lambda: buffeting_forces(TABLE2, BuffetingForce(coherence="corcos", kappa=1.0), [0.0, 0.1]),
      r"frozen field"),
-    (lambda: force_csd(TABLE2, BuffetingForce(), [0.0, 1.0]), r"f_hz = .* \(0, inf\) Hz"),
+    (lambda: force_csd(TABLE2, BuffetingForce(), [0.0, 1.0]), r"f_hz\[0\] = 0.0 .* \(0, inf\) Hz"),
 ])
 def test_bad_input_is_a_clear_error(make, match):
     with pytest.raises(ValueError, match=match):

@@ -16,8 +16,10 @@ No check reorders or drops values. The kinds of arrays and their checks:
   increasing or decreasing, e.g. loci parameters and stability-map axes);
   `speed_scan` is the train-speed grid that onsets are scanned along
   (strictly monotonic, returned in ascending order);
-- `time_grid` (output times of a response from rest), `equally_spaced_times`,
-  `nonnegative_values`.
+- `time_grid` (output times of a response from rest), `equally_spaced_times`;
+- arrays of any shape: `finite_values`, `nonnegative_values` (both through
+  `float_array`, the one conversion that refuses strings, mappings and complex
+  values with an `InputTypeError`).
 
 Scalars: `real_scalar` (an interval, open or closed at either end),
 `positive_int` (counts), `car_index` (and `car_list`, distinct cars), `one_of` (a choice among
@@ -38,7 +40,8 @@ __all__ = ["outside", "real_scalar", "positive_int", "car_index", "car_list", "o
            "real_points",
            "force_speeds",
            "increasing_grid",
-           "monotonic_grid", "speed_scan", "nonnegative_values", "equally_spaced_times", "time_grid"]
+           "monotonic_grid", "speed_scan", "float_array", "finite_values", "nonnegative_values",
+           "equally_spaced_times", "time_grid"]
 
 _REAL_TYPES = (int, float, np.integer, np.floating)
 
@@ -481,6 +484,79 @@ def speed_scan(name: str, values: Any, *, min_size: int = 2) -> np.ndarray:
     return np.sort(monotonic_grid(name, values, low=0.0, unit="m/s", min_size=min_size))
 
 
+def float_array(name: str, values: Any, *, unit: str = "") -> np.ndarray:
+    """``values`` (of any shape) as a float ndarray, or an `InputTypeError` naming them.
+
+    Only the conversion: complex values, strings, mappings and ragged lists
+    are refused; the range is the caller's (`finite_values`,
+    `nonnegative_values`, `equally_spaced_times`).
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the message.
+    values : array_like
+        Numbers, of any shape.
+    unit : str
+        Unit shown in the message.
+
+    Returns
+    -------
+    ndarray, float
+
+    Examples
+    --------
+    >>> from trainss._checks import float_array
+    >>> float_array("signal", [[1, 2]]).dtype
+    dtype('float64')
+    >>> float_array("signal", "abc", unit="m/s^2")
+    Traceback (most recent call last):
+    ...
+    trainss.errors.InputTypeError: signal = 'abc' is not an array of real numbers in m/s^2
+    """
+    what = f"an array of real numbers{' in ' + unit if unit else ''}"
+    if isinstance(values, (str, bytes, dict)) or np.iscomplexobj(values):
+        raise InputTypeError(f"{name} = {values!r:.80} is not {what}")
+    try:
+        return np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise InputTypeError(f"{name} = {values!r:.80} is not {what}") from None
+
+
+def finite_values(name: str, values: Any, *, unit: str = "") -> np.ndarray:
+    """An array (of any shape) of finite real values, as floats.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the message.
+    values : array_like
+        The values.
+    unit : str
+        Unit shown in the message.
+
+    Returns
+    -------
+    ndarray, float
+
+    Examples
+    --------
+    >>> from trainss._checks import finite_values
+    >>> finite_values("signal", [0.5, float("inf")], unit="m/s^2")
+    Traceback (most recent call last):
+    ...
+    trainss.errors.InputError: signal[1] = inf is not finite; allowed: finite values in m/s^2
+    """
+    array = float_array(name, values, unit=unit)
+    bad = ~np.isfinite(array)
+    if np.any(bad):
+        index = np.unravel_index(int(np.argmax(bad)), array.shape)
+        where = ", ".join(str(int(i)) for i in index)
+        raise InputError(f"{name}[{where}] = {float(array[index])!r} is not finite; allowed: finite values"
+                         f"{' in ' + unit if unit else ''}")
+    return array
+
+
 def nonnegative_values(name: str, values: Any, shape: tuple[int, ...] | None = None,
                        unit: str = "") -> np.ndarray:
     """An array of finite values >= 0 (of ``shape`` when given).
@@ -510,7 +586,7 @@ def nonnegative_values(name: str, values: Any, shape: tuple[int, ...] | None = N
     ...
     trainss.errors.InputError: psd[1] = -2.0 is out of range; allowed range [0, inf)
     """
-    array = np.asarray(values, dtype=float)
+    array = float_array(name, values, unit=unit)
     if shape is not None and array.shape != shape:
         raise InputError(f"{name} has shape {array.shape}; expected {shape}")
     bad = ~np.isfinite(array) | (array < 0)
@@ -549,7 +625,7 @@ def equally_spaced_times(name: str, timepts: Any, min_size: int = 2) -> tuple[np
     >>> equally_spaced_times("timepts", [0.0, 0.5, 1.0])[1]
     0.5
     """
-    timepts = np.atleast_1d(np.asarray(timepts, dtype=float))
+    timepts = np.atleast_1d(float_array(name, timepts, unit="s"))
     if timepts.ndim != 1 or timepts.size < min_size or not np.all(np.isfinite(timepts)):
         raise InputError(f"{name} has shape {timepts.shape}; expected a finite 1-D array of at "
                          f"least {min_size} times in s")

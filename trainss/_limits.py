@@ -25,7 +25,7 @@ from .errors import InputError, TooLargeError
 
 __all__ = ["MAX_CARS", "MAX_GRID_POINTS", "MAX_PHASE", "MEMORY_ENV", "memory_limit", "memory_limit_override",
            "parse_size", "format_size", "require_memory", "require_points", "dense_state_bytes", "locus_bytes",
-           "dense_dof_bytes", "banded_bytes", "design_bytes", "wave_point_bytes"]
+           "dense_dof_bytes", "banded_bytes", "design_bytes", "wave_point_bytes", "buffeting_bytes"]
 
 MAX_CARS = 1_000_000
 """Largest train: a banded steady-state solve of a million cars takes about 2.5 GB and 10 s;
@@ -64,6 +64,13 @@ _BANDED_BYTES_PER_CAR_AND_FREQUENCY = 64
 #   with ru_maxrss: 32, 42 and 63 kB per speed for 2, 4 and 8 cars, 400-800 speeds);
 _DESIGN_BYTES_PER_SPEED = 40_000
 _DESIGN_BYTES_PER_SPEED_AND_CAR = 16_000
+# - a buffeting response (frozen field): the banded solves of a chunk of up to 1024
+#   frequencies at 1 kB per car and frequency (measured: 720 B for 500-8000 cars at 314
+#   frequencies, which fit one chunk), and each speed's spectra kept until its grid is done,
+#   128 B per car and frequency (64 B: y, alpha, stroke, two ends, three floor points);
+_BUFFETING_CHUNK = 1024
+_BUFFETING_BYTES_PER_CAR_AND_SOLVED_FREQUENCY = 1_000
+_BUFFETING_BYTES_PER_CAR_AND_KEPT_FREQUENCY = 128
 # - the infinite train at one k: the roots, shapes and slopes kept (some 400 B) and the
 #   branch following's sorting arrays.
 _WAVE_BYTES_PER_POINT = 2_000
@@ -250,6 +257,21 @@ def design_bytes(n_cars: int, n_speeds: int) -> float:
     '360 GB'
     """
     return float(n_speeds) * (_DESIGN_BYTES_PER_SPEED + _DESIGN_BYTES_PER_SPEED_AND_CAR * float(n_cars))
+
+
+def buffeting_bytes(n_cars: int, n_frequencies: int) -> float:
+    """Peak memory of a buffeting response on grids of ``n_frequencies`` points at most.
+
+    Examples
+    --------
+    >>> from trainss._limits import buffeting_bytes, format_size
+    >>> format_size(buffeting_bytes(2000, 314))
+    '719 MB'
+    """
+    n_f = float(n_frequencies)
+    return banded_bytes(n_cars) + float(n_cars) * (
+        _BUFFETING_BYTES_PER_CAR_AND_SOLVED_FREQUENCY * min(n_f, _BUFFETING_CHUNK)
+        + _BUFFETING_BYTES_PER_CAR_AND_KEPT_FREQUENCY * n_f)
 
 
 def wave_point_bytes(n_points: int) -> float:

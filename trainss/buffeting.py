@@ -40,12 +40,14 @@ import scipy.sparse.linalg as spla
 
 from .errors import InputError, InputTypeError
 from ._arguments import check_params
-from ._checks import equally_spaced_times, increasing_grid, nonnegative_values, real_scalar
+from ._checks import (equally_spaced_times, force_speeds, increasing_grid, nonnegative_values, real_points,
+                      real_scalar)
+from ._limits import banded_bytes, buffeting_bytes, require_memory
 from .comfort import (apply_weighting, en12299_lateral_comfort, sperling_wz, weighted_rms_from_psd,
                       wd_weighting)
 from .forcing import DEFAULT_SPEED_RATIO, DEFAULT_STROUHAL, force_amplitudes
 from .model import assemble
-from .parameters import TrainParameters
+from .parameters import LARGEST_MAGNITUDE, TrainParameters
 from .plant import first_order
 from .solvers import integrate, solve_block_tridiagonal, tridiagonal_blocks
 
@@ -58,6 +60,13 @@ COHERENCES = ("frozen", "corcos")
 
 DEFAULT_LOG_WIDTH = 0.25
 """s of the log-normal band: about +-25 % around f_E holds 68 % of the variance (ours)."""
+
+LOG_WIDTH_RANGE = (1e-6, 4.0)
+"""Allowed s: narrower bands are the paper's sinusoid to 1e-6 (and their grid step s/8 leaves
+double precision); at s = 4 the band f_E exp(+-8 s) already spans 28 decades either side."""
+
+GRID_DENSITY_RANGE = (1e-2, 1e2)
+"""Allowed grid_density: a factor 100 coarser misses the modes, 100 finer changes no digit."""
 
 LOGNORMAL_SPAN = 8.0
 """The log-normal band is integrated over f_E exp(+-8 s): the rest holds 1e-15 of the variance."""
@@ -186,8 +195,10 @@ class BuffetingForce:
     kappa: float | None = None
 
     def __post_init__(self) -> None:
-        for name in ("speed_ratio", "strouhal", "log_width"):
+        for name in ("speed_ratio", "strouhal"):
             object.__setattr__(self, name, real_scalar(name, getattr(self, name), low=0.0, low_open=True))
+        object.__setattr__(self, "log_width", real_scalar("log_width", self.log_width, low=LOG_WIDTH_RANGE[0],
+                                                          high=LOG_WIDTH_RANGE[1]))
         object.__setattr__(self, "C_E", real_scalar("C_E", self.C_E, low=0.0))
         if self.coherence not in COHERENCES:
             raise InputError(f"coherence = {self.coherence!r} is not valid; choose from {COHERENCES}")
@@ -219,12 +230,53 @@ class BuffetingForce:
         """True when the spectrum is the user's table."""
         return self.table_f_hz is not None
 
-    @staticmethod
-    def _moving(params: TrainParameters) -> float:
-        if not (params.U > 0):
-            raise InputError(f"the buffeting field needs a moving train; U = {params.U!r} m/s, "
+    def _moving(self, params: TrainParameters) -> float:
+        """U > 0, after checking that the field at this train is within double range.
+
+        The convection speed V_E, the band of frequencies and the force amplitude F_E
+        (or a table's variance) must lie within `trainss.LARGEST_MAGNITUDE` (1e30) of
+        their units, the bound of every train field, so that squares and products of
+        the response stay finite; the message gives the field parameter's range at
+        this speed.
+        """
+        U = params.U
+        if not (U > 0):
+            raise InputError(f"the buffeting field needs a moving train; U = {U!r} m/s, "
                              "allowed range (0, inf)")
-        return float(params.U)
+        U, big, at = float(U), LARGEST_MAGNITUDE, f"at U = {U:g} m/s"
+        V_E = self.speed_ratio * U
+        if not 1 / big <= V_E <= big:
+            raise InputError(f"the field's convection speed V_E = speed_ratio U = {V_E:.3g} m/s {at} is out of range, "
+                             f"allowed range [{1 / big:g}, {big:g}] m/s; speed_ratio = {self.speed_ratio!r}, allowed "
+                             f"range [{1 / big / U:.3g}, {big / U:.3g}] {at}")
+        if self.is_tabulated:
+            scale = 1.0 if self.table_speed_mps is None else U / self.table_speed_mps
+            low, high = self.table_f_hz[0] * scale, self.table_f_hz[-1] * scale
+            if not (1 / big <= low and high <= big):
+                raise InputError(f"the table's frequencies scaled to U = {U:g} m/s, {low:.3g}-{high:.3g} Hz, are out of "
+                                 f"range, allowed range [{1 / big:g}, {big:g}] Hz; table_speed_mps = "
+                                 f"{self.table_speed_mps!r} m/s is too far from U")
+            variance = float(np.trapezoid(self.table_psd, self.table_f_hz)) * scale**4 if scale < big**0.25 \
+                else math.inf
+            if not variance <= big * big / 2:
+                raise InputError(f"the table's variance scaled to U = {U:g} m/s is {variance:.3g} (N/m)^2, out of "
+                                 f"range, allowed at most {big * big / 2:g} (N/m)^2 (an RMS force of {big:g} N/m); "
+                                 "lower table_psd or give table_speed_mps nearer U")
+            return U
+        f_E = self.strouhal * U / (2 * params.radius)
+        spread = LOGNORMAL_SPAN * self.log_width
+        if not (f_E > 0 and math.log(1 / big) <= math.log(f_E) - spread and math.log(f_E) + spread <= math.log(big)):
+            factor = 2 * params.radius / U
+            raise InputError(f"the field's band f_E exp(+-8 s) with f_E = St U / (2 a) = {f_E:.3g} Hz {at} leaves the "
+                             f"range [{1 / big:g}, {big:g}] Hz; strouhal = {self.strouhal!r}, allowed range "
+                             f"[{factor * math.exp(spread) / big:.3g}, {factor * big * math.exp(-spread):.3g}] {at} "
+                             f"and log_width = {self.log_width!r}")
+        amplitude = 0.5 * self.C_E * params.rho_f * params.radius * U * U
+        if not amplitude <= big:
+            limit = big / (0.5 * params.rho_f * params.radius * U * U)
+            raise InputError(f"the field's force amplitude F_E = C_E rho_f a U^2 / 2 = {amplitude:.3g} N/m {at} is out of "
+                             f"range, allowed at most {big:g} N/m; C_E = {self.C_E!r}, allowed range [0, {limit:.3g}] {at}")
+        return U
 
     def _table_scale(self, params: TrainParameters) -> float:
         """U / U0 of Strouhal similarity (1 without a table speed)."""
@@ -497,13 +549,6 @@ def _corcos_csd(params: TrainParameters, f_hz: np.ndarray, speed: float, decay: 
     return csd
 
 
-def _check_frequencies(f_hz: Any) -> np.ndarray:
-    f = np.atleast_1d(np.asarray(f_hz, dtype=float))
-    if f.ndim != 1 or f.size == 0 or np.any(~np.isfinite(f) | (f <= 0)):
-        raise InputError(f"f_hz = {f_hz!r} is out of range; allowed: a 1-D array of frequencies in (0, inf) Hz")
-    return f
-
-
 def force_csd(params: TrainParameters, force: BuffetingForce, f_hz: Any) -> np.ndarray:
     """Cross-spectral matrix of the generalized forces, (n_f, 2N, 2N).
 
@@ -537,7 +582,7 @@ def force_csd(params: TrainParameters, force: BuffetingForce, f_hz: Any) -> np.n
     ((2, 4, 4), True)
     """
     check_params(params)
-    f = _check_frequencies(f_hz)
+    f = real_points("f_hz", f_hz, low=0.0, low_open=True, unit="Hz")
     speed = force.convection_speed(params)
     spectrum = force.psd(params, f)[:, None, None]
     if force.coherence == "frozen":
@@ -592,7 +637,7 @@ def response_csd(params: TrainParameters, force: BuffetingForce, f_hz: Any, *,
     ((2, 10, 10), True)
     """
     check_params(params)
-    f = _check_frequencies(f_hz)
+    f = real_points("f_hz", f_hz, low=0.0, low_open=True, unit="Hz")
     mats = assemble(params, without=without, sparse=True)
     n = params.n_cars
     blocks = _dynamic_blocks(_matrix_blocks(mats), 2 * np.pi * f)
@@ -604,7 +649,11 @@ def response_csd(params: TrainParameters, force: BuffetingForce, f_hz: Any, *,
 
 # ---- the frequency grid -------------------------------------------------------------------------
 def _log_grid(lo: float, hi: float, step: float) -> np.ndarray:
-    count = max(2, int(math.ceil(math.log(hi / lo) / step)) + 1)
+    steps = math.log(hi / lo) / step
+    if steps > _MAX_GRID_POINTS:
+        raise InputError(f"the log grid over the band {lo:.4g}-{hi:.4g} Hz would have {steps:.3g} points; allowed at "
+                         f"most {_MAX_GRID_POINTS} (lower grid_density or log_width)")
+    count = max(2, int(math.ceil(steps)) + 1)
     return lo * np.exp(np.linspace(0.0, math.log(hi / lo), count))
 
 
@@ -1068,7 +1117,7 @@ def buffeting_response(params: TrainParameters, force: BuffetingForce | None = N
         Floor points, name -> zeta in m from the car centre (one value for
         every car, or one per car; |zeta| <= l*); default `default_positions`.
     grid_density : float
-        Multiplies the density of every part of the grid (> 0).
+        Multiplies the density of every part of the grid (0.01 to 100).
     keep_psd : bool, optional
         Keep the PSDs in the result (default: when they hold at most 2e7 values).
     without : iterable of str
@@ -1090,17 +1139,16 @@ def buffeting_response(params: TrainParameters, force: BuffetingForce | None = N
     force = BuffetingForce() if force is None else force
     if not isinstance(force, BuffetingForce):
         raise InputTypeError(f"force = {force!r} is not a BuffetingForce")
-    speeds = np.array([params.U], dtype=float) if speeds is None else np.atleast_1d(
-        np.asarray(speeds, dtype=float))
-    if speeds.ndim != 1 or speeds.size == 0 or np.any(~np.isfinite(speeds) | (speeds <= 0)):
-        raise InputError(f"speeds = {speeds!r} is out of range; allowed: a 1-D array of train speeds "
-                         "in (0, inf) m/s")
-    density = real_scalar("grid_density", grid_density, low=0.0, low_open=True)
+    speeds = force_speeds("speeds", [params.U] if speeds is None else speeds)
+    density = real_scalar("grid_density", grid_density, low=GRID_DENSITY_RANGE[0], high=GRID_DENSITY_RANGE[1])
     names, zeta = _positions(params, positions)
     if force.coherence == "corcos" and params.n_cars > CORCOS_MAX_CARS:
         raise InputError(f"coherence = 'corcos' couples every pair of cars; n_cars = {params.n_cars} is out "
                          f"of range, allowed range 1..{CORCOS_MAX_CARS}")
     n, n_pos = params.n_cars, len(names)
+    require_memory(f"the matrices of a {n}-car train", banded_bytes(n))
+    for U in (speeds.min(), speeds.max()):       # the field is within range at every speed between
+        force._moving(params.replace(U=float(U)))
     clearance = (params.tunnel_radius_ratio - 1.0) * params.radius
     wd = wd_weighting()
 
@@ -1126,6 +1174,9 @@ def buffeting_response(params: TrainParameters, force: BuffetingForce | None = N
                             "no stationary response, RMS values are NaN")
             continue
         stable.append(_Speed(i, p, _matrix_blocks(mats), f))
+    if stable:
+        require_memory(f"the buffeting response of a {n}-car train on {max(s.f.size for s in stable)} frequencies",
+                       buffeting_bytes(n, max(s.f.size for s in stable)))
     kept_psd: list = [None] * speeds.size
     for speed in _completed_spectra(stable, force, zeta):
         i, U, f = speed.index, speeds[speed.index], speed.f
@@ -1403,7 +1454,8 @@ def simulate_buffeting(params: TrainParameters, force: BuffetingForce, timepts: 
         Floor points as in `buffeting_response`.
     lead_in_s : float, optional
         Time integrated before the record (>= 0); default 8 / sigma_min
-        (sigma_min the slowest decay rate of the modes), at most 4 T.
+        (sigma_min the slowest decay rate of the modes), at most 4 T. Lead-in
+        and record together hold at most 5e7 values (steps times 2N).
     without : iterable of str
         Term groups switched off.
 
@@ -1429,9 +1481,10 @@ def simulate_buffeting(params: TrainParameters, force: BuffetingForce, timepts: 
     if slowest <= 0:
         raise InputError(f"the train is unstable at U = {params.U:g} m/s (largest real part {-slowest:.3g} 1/s): "
                          "no stationary response")
+    longest = _MAX_TIME_VALUES / (2 * params.n_cars) - timepts.size
     if lead_in_s is None:
-        lead_in_s = min(8.0 / slowest, 4 * period)
-    lead_in_s = real_scalar("lead_in_s", lead_in_s, low=0.0, unit="s")
+        lead_in_s = min(8.0 / slowest, 4 * period, max(longest, 0.0) * dt)
+    lead_in_s = real_scalar("lead_in_s", lead_in_s, low=0.0, high=max(longest, 0.0) * dt, unit="s")
     n_lead = int(math.ceil(lead_in_s / dt))
     order = np.arange(-n_lead, timepts.size) % timepts.size
     traj = integrate(mats, forces[order], timepts[0] + dt * np.arange(-n_lead, timepts.size))
@@ -1551,7 +1604,7 @@ def comfort_quadrature(params: TrainParameters, force: BuffetingForce, speeds: A
     positions : mapping, optional
         Floor points as in `buffeting_response`.
     grid_density : float
-        Density of the grid (> 0; 1 is `buffeting_response`'s default).
+        Density of the grid (0.01 to 100; 1 is `buffeting_response`'s default).
     without : iterable of str
         Term groups switched off.
 
@@ -1572,7 +1625,7 @@ def comfort_quadrature(params: TrainParameters, force: BuffetingForce, speeds: A
     if force.coherence != "frozen":
         raise InputError(f"coherence = {force.coherence!r}: the comfort quadrature is for the frozen field")
     speeds = increasing_grid("speeds", speeds, low=0.0, low_open=True, unit="m/s")
-    density = real_scalar("grid_density", grid_density, low=0.0, low_open=True)
+    density = real_scalar("grid_density", grid_density, low=GRID_DENSITY_RANGE[0], high=GRID_DENSITY_RANGE[1])
     names, zeta = _positions(params, positions)
     wd = wd_weighting()
     omegas, phasors, weights = [], [], []

@@ -29,7 +29,7 @@ import scipy.integrate
 import scipy.signal
 
 from .errors import InputError, InputTypeError
-from ._checks import equally_spaced_times, increasing_grid, nonnegative_values, real_scalar
+from ._checks import equally_spaced_times, finite_values, increasing_grid, nonnegative_values, real_scalar
 
 __all__ = ["WD_PARAMETERS", "frequency_weighting", "wd_weighting", "weighting_gain",
            "apply_weighting", "weighted_rms_from_psd", "weighted_rms_from_signal",
@@ -185,9 +185,7 @@ def weighting_gain(f_hz: Any, weighting: control.LTI | None = None) -> np.ndarra
     >>> weighting_gain([0.5, 4.0]).round(3).tolist()   # Table 3: 0.853, 0.512
     [0.853, 0.512]
     """
-    f = np.asarray(f_hz, dtype=float)
-    if np.any(~np.isfinite(f) | (f < 0)):
-        raise InputError(f"f_hz = {f!r} is out of range; allowed range [0, inf) Hz")
+    f = nonnegative_values("f_hz", f_hz, unit="Hz")
     system = _siso(weighting)
     values = system(2j * np.pi * f.ravel(), squeeze=False) if f.size else np.zeros((1, 1, 0))
     return np.abs(np.asarray(values).reshape(-1)).reshape(f.shape)
@@ -226,11 +224,9 @@ def apply_weighting(signal: Any, timepts: Any, weighting: control.LTI | None = N
     0.512
     """
     timepts, dt = equally_spaced_times("timepts", timepts)
-    signal = np.asarray(signal, dtype=float)
+    signal = finite_values("signal", signal, unit="m/s^2")
     if signal.shape[-1:] != timepts.shape:
         raise InputError(f"signal has shape {signal.shape}; expected (..., {timepts.size}) like timepts")
-    if not np.all(np.isfinite(signal)):
-        raise InputError("signal holds non-finite values; allowed: finite accelerations in m/s^2")
     system = control.tf(_siso(weighting))
     num, den = np.asarray(system.num[0][0], dtype=float), np.asarray(system.den[0][0], dtype=float)
     zeros, poles = np.roots(num), np.roots(den)
@@ -460,9 +456,7 @@ def sperling_lateral_factor(f_hz: Any) -> np.ndarray:
     >>> sperling_lateral_factor([1.0, 10.0, 30.0]).tolist()
     [0.8, 6.5, 1.0]
     """
-    f = np.asarray(f_hz, dtype=float)
-    if np.any(~np.isfinite(f) | (f < 0)):
-        raise InputError(f"f_hz = {f!r} is out of range; allowed range [0, inf) Hz")
+    f = nonnegative_values("f_hz", f_hz, unit="Hz")
     safe = np.where(f > 0, f, 1.0)
     return np.where(f < 5.4, 0.8 * f**2, np.where(f < 26.0, 650.0 / safe**2, 1.0))
 
@@ -491,9 +485,9 @@ def sperling_wz_sinusoid(amplitude_mps2: Any, f_hz: Any) -> np.ndarray:
     2.833
     """
     b = nonnegative_values("amplitude_mps2", amplitude_mps2, unit="m/s^2")
-    f = np.asarray(f_hz, dtype=float)
-    if np.any(~np.isfinite(f) | (f <= 0)):
-        raise InputError(f"f_hz = {f!r} is out of range; allowed range (0, inf) Hz")
+    f = nonnegative_values("f_hz", f_hz, unit="Hz")
+    if np.any(f == 0):
+        raise InputError(f"f_hz = {f_hz!r} is out of range; allowed range (0, inf) Hz")
     return SPERLING_WZ_CONSTANT * ((100.0 * b) ** 3 * sperling_lateral_factor(f) / f) ** 0.1
 
 
