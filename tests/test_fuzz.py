@@ -295,7 +295,7 @@ def test_public_functions_refuse_hostile_values_with_input_errors(name, monkeypa
     (lambda: trainss.weighted_rms_from_signal(np.ones(50), "abc"), ("timepts",)),
     (lambda: trainss.sperling_lateral_factor(1j), ("f_hz",)),
     (lambda: trainss.plant(TRAIN, 1e300), ("outputs",)),
-    (lambda: trainss.h2_norm(control.ss([[0.0, 1.0], [-1.0, -8e210]], [[0.0], [1.0]], [[1.0, 0.0]], 0.0)),
+    (lambda: trainss.h2_norm(control.ss([[0.0, 1.0], [-1.0, math.nan]], [[0.0], [1.0]], [[1.0, 0.0]], 0.0)),
      ("sys", "finite")),
     # work too large, refused before it starts
     (lambda: trainss.buffeting_response(TRAIN, FIELD, [80.0], grid_density=1e300), ("grid_density",)),
@@ -306,12 +306,20 @@ def test_public_functions_refuse_hostile_values_with_input_errors(name, monkeypa
     # designs the Riccati equations cannot give: refused with the reason
     (lambda: trainss.design_active(ONE_CAR, **DESIGN | {"speeds": [0.6]}), ("sigma", "disturbance")),
     (lambda: trainss.design_active(ONE_CAR, **DESIGN | {"sigma": 3.0}), ("sigma", "disturbance")),
-    (lambda: trainss.design_active(TRAIN.replace(C_b=7e16), **DESIGN), ("C_b",)),
+    (lambda: trainss.design_active(TRAIN.replace(C_b=7e16), **DESIGN), ("params", "U = 50 m/s")),
+    (lambda: trainss.design_active(TRAIN.replace(c_visc=1.7e16), **DESIGN), ("params", "U = 50 m/s")),
 ])
 def test_fuzz_findings_are_input_errors_naming_the_argument(call, names):
     with pytest.raises(InputError) as caught:
         call()
     assert all(name in str(caught.value) for name in names), str(caught.value)
+
+
+@pytest.mark.parametrize("gain", [8e210, 1e-300])
+def test_h2_norm_is_linear_in_a_huge_or_tiny_input_gain(gain):
+    # 1 / (s + 1)^2 has ||G||_2^2 = int |G|^2 dw / 2 pi = 1/4: its B times gain gives 0.5 gain, not an overflow
+    sys = control.ss([[0.0, 1.0], [-1.0, -2.0]], [[0.0], [gain]], [[1.0, 0.0]], 0.0)
+    assert trainss.h2_norm(sys) == pytest.approx(0.5 * gain, rel=1e-12)
 
 
 @pytest.mark.parametrize("argv", [

@@ -199,6 +199,34 @@ def _measured(model: _Model, layout: _Layout) -> tuple[np.ndarray, np.ndarray]:
     return model.C[rows], model.D_u[rows]
 
 
+def _require_reachable(model: _Model, layout: _Layout, sigma: float, U: float) -> None:
+    """Refuse a sigma that no controller reaches: a mode with Re(s) > -sigma that the actuators
+    cannot move, or that the sensors cannot see (its left or right eigenvector orthogonal to
+    B_u or C_m; the Riccati equations of A + sigma I would have no stabilizing solution)."""
+    eigenvalues, right = np.linalg.eig(model.A)
+    left = np.linalg.inv(right).conj().T
+    C_m, _ = _measured(model, layout)
+    n_train = model.A.shape[0] - model.G.shape[0] if model.G.size else model.A.shape[0]
+    for matrix, vectors, cannot in ((model.B_u.T, left, "the actuators cannot move"),
+                                    (C_m, right, "the sensors cannot see")):
+        reach = np.linalg.norm(matrix @ vectors, axis=0) / (
+            np.linalg.norm(vectors, axis=0) * max(np.linalg.norm(matrix), np.finfo(float).tiny))
+        blocked = (reach < 1e-9) & (eigenvalues.real > -sigma)
+        if np.any(blocked):
+            i = int(np.argmax(np.where(blocked, eigenvalues.real, -np.inf)))
+            share = np.linalg.norm(right[n_train:, i]) / np.linalg.norm(right[:, i])
+            # the disturbance's band-pass filters are stable by construction: an unstable mode is the train's
+            owner = ("the design model's disturbance (its band-pass filters, slowest at the lowest positive grid "
+                     "speed)" if share > 0.5 and eigenvalues[i].real < 0 else "the train")
+            mode = f"{cannot} a mode of {owner} at s = {eigenvalues[i]:.3g} 1/s"
+            if eigenvalues[i].real >= 0:
+                raise InputError(f"params: at U = {U:g} m/s {mode}, which is unstable: no controller with actuators "
+                                 f"on cars {list(layout.actuators)} and sensors on cars {list(layout.sensors)} "
+                                 "stabilizes the train, whatever sigma")
+            raise InputError(f"sigma = {sigma:g} 1/s is out of range at U = {U:g} m/s: {mode}, so no controller puts "
+                             f"it at Re(s) <= -sigma; allowed range [0, {-eigenvalues[i].real:.3g}) 1/s here")
+
+
 def _lqg_gains(model: _Model, layout: _Layout, weights: _Weights) -> tuple[np.ndarray, np.ndarray]:
     C_z, D_z = _performance(model, layout, weights, comfort=False)
     C_m, _ = _measured(model, layout)
@@ -469,10 +497,19 @@ class _Schedule:
     def _design(self, U: float):
         model = _model(self.family, self.layout, self.disturbance, U, comfort=self.method == "hinf",
                        lowest=self.lowest)
-        K, L = _lqg_gains(model, self.layout, self.weights)
-        if self.method == "lqg":
-            return K, L
-        return _hinf_controller(model, self.layout, self.weights, _lqg_controller(model, self.layout, K, L))
+        _require_reachable(model, self.layout, self.weights.sigma, U)
+        try:
+            K, L = _lqg_gains(model, self.layout, self.weights)
+            if self.method == "lqg":
+                return K, L
+            return _hinf_controller(model, self.layout, self.weights, _lqg_controller(model, self.layout, K, L))
+        except InputError:
+            raise
+        except (np.linalg.LinAlgError, ValueError) as exc:  # scipy's Riccati solvers on an ill-conditioned train
+            magnitudes = np.abs(model.A[model.A != 0])
+            raise InputError(f"params: the design's Riccati equations at U = {U:g} m/s have no accurate solution for "
+                             f"this train (scipy: {str(exc).split(';')[0]}); its state matrix spans "
+                             f"{magnitudes.max() / magnitudes.min():.1e} in magnitude, far from the presets'") from None
 
     def extended(self, speeds: Iterable[float]) -> "_Schedule":
         """The schedule with designs at further speeds."""
@@ -687,10 +724,15 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
     field_ = BuffetingForce() if field is None else field
     if not isinstance(field_, BuffetingForce):
         raise InputTypeError(f"field = {field!r} is not a trainss.BuffetingForce")
-    check_count = int((grid[-1] - grid[0]) / step) + grid.size + 1
+    check_count = (grid[-1] - grid[0]) / step + grid.size + 1
     if check_count > _MAX_CHECK_SPEEDS:
-        raise InputError(f"check_step = {check_step!r} m/s gives {check_count} check speeds over "
+        raise InputError(f"check_step = {check_step!r} m/s gives {check_count:.3g} check speeds over "
                          f"{grid[0]:g}-{grid[-1]:g} m/s; allowed at most {_MAX_CHECK_SPEEDS}: use a larger check_step")
+    scan_count = scan_max / (5 * step) + 1
+    if scan_count > _MAX_CHECK_SPEEDS:
+        raise InputError(f"critical_scan_max = {scan_max!r} m/s is out of range: scanned every 5 check_step = "
+                         f"{5 * step:g} m/s it gives {scan_count:.3g} speeds; allowed range [{grid[-1]:g}, "
+                         f"{5 * step * (_MAX_CHECK_SPEEDS - 1):g}] m/s at this check_step")
     states = 4 * n + 4 * n + (18 * len(layout.comfort) if method == "hinf" else 0)
     if states > _MAX_STATES:
         raise InputError(f"the design model would have {states} states (4N train + 4N disturbance"

@@ -59,6 +59,9 @@ def h2_norm(sys: control.LTI) -> float:
         raise InputError(f"sys has dt = {sys.dt!r}; h2_norm is for continuous-time systems (dt = 0 or None)")
     G = control.ss(sys)
     A, B, C, D = (np.asarray(m, dtype=float) for m in (G.A, G.B, G.C, G.D))
+    for label, matrix in zip("ABCD", (A, B, C, D)):
+        if not np.all(np.isfinite(matrix)):
+            raise InputError(f"sys has non-finite entries in its {label} matrix; allowed: finite matrices")
     if np.any(D != 0):
         return math.inf
     if A.shape[0] == 0:
@@ -66,10 +69,14 @@ def h2_norm(sys: control.LTI) -> float:
     eigenvalues = np.linalg.eigvals(A)
     if eigenvalues.real.max() >= -_STABILITY_RTOL * max(1.0, float(np.abs(eigenvalues).max())):
         return math.inf
+    # the norm is linear in B and in C: solved for unit-sized ones, so that B B^T cannot overflow
+    gain_B, gain_C = float(np.abs(B).max(initial=0.0)), float(np.abs(C).max(initial=0.0))
+    if gain_B == 0 or gain_C == 0:
+        return 0.0
     # x = T x_b: A_b = T^-1 A T, B_b = T^-1 B, C_b = C T leave the norm unchanged
     _, (scaling, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
     A_b = A * scaling[None, :] / scaling[:, None]
-    B_b = B / scaling[:, None]
-    C_b = C * scaling[None, :]
+    B_b = B / gain_B / scaling[:, None]
+    C_b = C / gain_C * scaling[None, :]
     gramian = scipy.linalg.solve_continuous_lyapunov(A_b, -B_b @ B_b.T)
-    return math.sqrt(max(float(np.trace(C_b @ gramian @ C_b.T)), 0.0))
+    return gain_B * gain_C * math.sqrt(max(float(np.trace(C_b @ gramian @ C_b.T)), 0.0))

@@ -237,6 +237,9 @@ def _output_cars(argument: str, value: Iterable[int] | Mapping[str, Iterable[int
 
 
 def _groups(argument: str, value: Iterable[str] | str, allowed: tuple[str, ...]) -> list[str]:
+    if not isinstance(value, str) and not hasattr(value, "__iter__"):
+        raise InputTypeError(f"{argument} = {value!r} is not a group name or an iterable of them; "
+                             f"choose from {allowed}")
     groups = [value] if isinstance(value, str) else list(value)
     if not groups:
         raise InputError(f"{argument} = {value!r} is empty; choose from {allowed}")

@@ -47,9 +47,11 @@ def _run(args: argparse.Namespace) -> int:
         print_json(data)
         return 0
     centre = result.positions.index("centre")
+    # the grid's convergence exists only where there is a stationary response
+    change = (f"largest half-grid change {np.max(result.grid_change[result.stable]):.2g}" if result.stable.any()
+              else "no stable speed, so no response to converge")
     print(f"{params.n_cars} cars, {args.coherence} field: St = {args.strouhal:g}, s = {args.log_width:g}, "
-          f"V_E/U = {args.speed_ratio:g}, C_E = {args.C_E:g}; grid: {result.grid}, largest half-grid change "
-          f"{np.nanmax(result.grid_change):.2g}")
+          f"V_E/U = {args.speed_ratio:g}, C_E = {args.C_E:g}; grid: {result.grid}, {change}")
     print("W_d-weighted RMS floor acceleration at each car's centre [m/s^2]; Wz = largest of the floor points")
     header = f"{'U [m/s]':>8s} {'f_E [Hz]':>9s} " + " ".join(f"{'car ' + str(j + 1):>9s}"
                                                             for j in range(result.n_cars))
