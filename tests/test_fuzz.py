@@ -303,7 +303,11 @@ def test_public_functions_refuse_hostile_values_with_input_errors(name, monkeypa
      ("lead_in_s",)),
     (lambda: trainss.buffeting_response(preset("sakuma2008-table2", n_cars=200_000), FIELD), ("memory",)),
     (lambda: trainss.design_active(ONE_CAR, **DESIGN | {"critical_scan_max": 1e300}), ("critical_scan_max",)),
+    (lambda: trainss.design_active(ONE_CAR, **DESIGN | {"check_step": 1.7976931348623157e308}), ("check_step",)),
+    (lambda: trainss.buffeting_response(TRAIN, FIELD, [80.0], keep_psd=np.array([0.5, 1.0])), ("keep_psd",)),
     # designs the Riccati equations cannot give: refused with the reason
+    (lambda: trainss.design_active(ONE_CAR, **DESIGN | {"acceleration_scale": 1e-300}), ("acceleration_scale",)),
+    (lambda: trainss.design_active(ONE_CAR, **DESIGN | {"force_limit": 1e300}), ("force_limit",)),
     (lambda: trainss.design_active(ONE_CAR, **DESIGN | {"speeds": [0.6]}), ("sigma", "disturbance")),
     (lambda: trainss.design_active(ONE_CAR, **DESIGN | {"sigma": 3.0}), ("sigma", "disturbance")),
     (lambda: trainss.design_active(TRAIN.replace(C_b=7e16), **DESIGN), ("params", "U = 50 m/s")),

@@ -49,7 +49,7 @@ from .errors import InputError, InputTypeError
 from ._checks import car_list, increasing_grid, one_of, real_scalar
 from .buffeting import BuffetingForce, force_csd, lti_response
 from .model import SpeedModel, speed_model
-from .parameters import TrainParameters
+from .parameters import LARGEST_MAGNITUDE, TrainParameters
 from .plant import FLOOR_POINTS, PlantScale, output_names, plant
 from .stability import onsets
 
@@ -69,6 +69,8 @@ _SUBOPTIMAL = (1.1, 1.25, 1.5, 2.0, 4.0)
 _GAMMA_RTOL = 0.01  # SB10AD's bisection stops within 1 % of the optimal gamma
 _MAX_REFINEMENTS = 8
 _REFINE_BATCH = 4
+_WEIGHT_SPAN = 1e6  # each weight within this factor of its default: beyond, Q / R spans > 1e24 and the
+# Riccati equations lose their digits
 
 
 # ---- the design model -------------------------------------------------------------------------
@@ -505,7 +507,7 @@ class _Schedule:
             return _hinf_controller(model, self.layout, self.weights, _lqg_controller(model, self.layout, K, L))
         except InputError:
             raise
-        except (np.linalg.LinAlgError, ValueError) as exc:  # scipy's Riccati solvers on an ill-conditioned train
+        except (np.linalg.LinAlgError, ValueError, control.ControlArgument) as exc:  # ill-conditioned Riccati equations
             magnitudes = np.abs(model.A[model.A != 0])
             raise InputError(f"params: the design's Riccati equations at U = {U:g} m/s have no accurate solution for "
                              f"this train (scipy: {str(exc).split(';')[0]}); its state matrix spans "
@@ -655,11 +657,13 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
         (needs slycot, ``pip install 'trainss[control]'``).
     force_limit : float
         Actuator force that weighs as much as ``acceleration_scale`` of floor
-        acceleration, N (> 0); also the RMS limit that ``to_dict`` reports on.
+        acceleration, N (5e-3 to 5e9); also the RMS limit that ``to_dict`` reports on.
     acceleration_scale : float
-        Floor acceleration that weighs one, m/s^2 (> 0).
+        Floor acceleration that weighs one, m/s^2 (1e-7 to 1e5).
     stroke_scale : float
-        Stroke of an actuated support that weighs one, m (> 0).
+        Stroke of an actuated support that weighs one, m (1e-9 to 1e3). Each
+        weight lies within a factor 1e6 of its default: further apart, the
+        Riccati equations lose their digits.
     sigma : float
         Every closed-loop pole at a grid speed has Re(s) <= -sigma, 1/s (>= 0).
     sensor_noise : dict, optional
@@ -711,14 +715,14 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
     actuated = _cars("actuators", actuators, n, every)
     layout = _Layout(actuators=actuated, sensors=_cars("sensors", sensors, n, actuated),
                      comfort=_cars("comfort_cars", comfort_cars, n, actuated), noise=_noise(sensor_noise))
-    weights = _Weights(acceleration=real_scalar("acceleration_scale", acceleration_scale, low=0.0, low_open=True,
-                                                unit="m/s^2") / _DESIGN_SCALE.length,
-                       stroke=real_scalar("stroke_scale", stroke_scale, low=0.0, low_open=True,
-                                          unit="m") / _DESIGN_SCALE.length,
-                       force=real_scalar("force_limit", force_limit, low=0.0, low_open=True,
-                                         unit="N") / _DESIGN_SCALE.force,
+    def weight(name: str, value: Any, default: float, unit: str) -> float:
+        return real_scalar(name, value, low=default / _WEIGHT_SPAN, high=default * _WEIGHT_SPAN, unit=unit)
+
+    weights = _Weights(acceleration=weight("acceleration_scale", acceleration_scale, 0.1, "m/s^2") / _DESIGN_SCALE.length,
+                       stroke=weight("stroke_scale", stroke_scale, 1e-3, "m") / _DESIGN_SCALE.length,
+                       force=weight("force_limit", force_limit, 5e3, "N") / _DESIGN_SCALE.force,
                        sigma=real_scalar("sigma", sigma, low=0.0, unit="1/s"))
-    step = real_scalar("check_step", check_step, low=0.0, low_open=True, unit="m/s")
+    step = real_scalar("check_step", check_step, low=0.0, low_open=True, high=LARGEST_MAGNITUDE, unit="m/s")
     scan_max = (2 * float(grid[-1]) if critical_scan_max is None
                 else real_scalar("critical_scan_max", critical_scan_max, low=float(grid[-1]), unit="m/s"))
     field_ = BuffetingForce() if field is None else field

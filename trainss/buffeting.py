@@ -1141,6 +1141,8 @@ def buffeting_response(params: TrainParameters, force: BuffetingForce | None = N
         raise InputTypeError(f"force = {force!r} is not a BuffetingForce")
     speeds = force_speeds("speeds", [params.U] if speeds is None else speeds)
     density = real_scalar("grid_density", grid_density, low=GRID_DENSITY_RANGE[0], high=GRID_DENSITY_RANGE[1])
+    if keep_psd is not None and not isinstance(keep_psd, (bool, np.bool_)):
+        raise InputTypeError(f"keep_psd = {keep_psd!r:.60} is not True, False or None")
     names, zeta = _positions(params, positions)
     if force.coherence == "corcos" and params.n_cars > CORCOS_MAX_CARS:
         raise InputError(f"coherence = 'corcos' couples every pair of cars; n_cars = {params.n_cars} is out "
