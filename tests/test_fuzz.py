@@ -297,6 +297,8 @@ def test_public_functions_refuse_hostile_values_with_input_errors(name, monkeypa
     (lambda: trainss.plant(TRAIN, 1e300), ("outputs",)),
     (lambda: trainss.h2_norm(control.ss([[0.0, 1.0], [-1.0, math.nan]], [[0.0], [1.0]], [[1.0, 0.0]], 0.0)),
      ("sys", "finite")),
+    (lambda: trainss.simulate_buffeting(TRAIN, FIELD, np.arange(0.0, 2.0, 0.01), seed=-3), ("seed",)),
+    (lambda: trainss.en12299_lateral_comfort(np.ones(50), TIMES, settle_s=1.7976931348623157e308), ("settle_s",)),
     # work too large, refused before it starts
     (lambda: trainss.buffeting_response(TRAIN, FIELD, [80.0], grid_density=1e300), ("grid_density",)),
     (lambda: trainss.simulate_buffeting(TRAIN, FIELD, np.arange(0.0, 2.0, 0.01), lead_in_s=6.6e16),

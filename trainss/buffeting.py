@@ -40,8 +40,8 @@ import scipy.sparse.linalg as spla
 
 from .errors import InputError, InputTypeError
 from ._arguments import check_params
-from ._checks import (equally_spaced_times, force_speeds, increasing_grid, nonnegative_values, real_points,
-                      real_scalar)
+from ._checks import (equally_spaced_times, force_speeds, increasing_grid, nonnegative_values, positive_int,
+                      real_points, real_scalar)
 from ._limits import banded_bytes, buffeting_bytes, require_memory
 from .comfort import (apply_weighting, en12299_lateral_comfort, sperling_wz, weighted_rms_from_psd,
                       wd_weighting)
@@ -1286,8 +1286,7 @@ def buffeting_forces(params: TrainParameters, force: BuffetingForce, timepts: An
         raise InputError(f"coherence = {force.coherence!r}: the time-domain realisation is for the frozen "
                          "field (coherence = 'frozen') only")
     timepts, dt = equally_spaced_times("timepts", timepts)
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
-        raise InputTypeError(f"seed = {seed!r} is not an integer")
+    seed = positive_int("seed", seed, minimum=0)
     n_t, n = timepts.size, params.n_cars
     if n_t * 2 * n > _MAX_TIME_VALUES:
         raise InputError(f"timepts has {n_t} times for {2 * n} inputs ({n_t * 2 * n:.3g} values); allowed at most "

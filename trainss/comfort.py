@@ -414,7 +414,8 @@ def en12299_lateral_comfort(accel: Any, timepts: Any, *, window_s: float = 5.0,
     [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
     """
     timepts, dt = equally_spaced_times("timepts", timepts)
-    settle_s = real_scalar("settle_s", settle_s, low=0.0, unit="s")
+    settle_s = real_scalar("settle_s", settle_s, low=0.0, high=float(timepts[-1] - timepts[0]), high_open=True,
+                           unit="s")
     first = int(round(settle_s / dt))
     duration = float(timepts[-1] - timepts[0]) + dt - first * dt
     window_s = real_scalar("window_s", window_s, low=0.0, low_open=True, unit="s")
