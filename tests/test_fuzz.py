@@ -337,3 +337,25 @@ def test_buffeting_of_an_unstable_train_prints_no_nan(argv, capsys):
     out, err = capsys.readouterr()
     assert "unstable" in out and not re.search(r"\bnan\b", out, flags=re.IGNORECASE), out
     assert "All-NaN" not in err, err
+
+
+def test_active_design_of_a_train_without_support_springs_reports_an_unbounded_passive_rms(capsys):
+    # k_f = k_b = 0: the passive train drifts (a rigid-body mode at s = 0), so its RMS under the
+    # stationary field is unbounded; the active suspension holds it, so the design is worth reporting
+    free = ONE_CAR.replace(k_f=0.0, k_b=0.0)
+    design = trainss.design_active(free, **DESIGN)
+    assert np.all(np.isinf(design.passive_wd_rms_mps2)) and np.all(np.isfinite(design.active_wd_rms_mps2))
+    assert design.stable and np.all(design.wd_ratio == 0)
+    argv = ["design-active", "--set", "n_cars=1", "--set", "k_f=0", "--set", "k_b=0", "--speeds", "50:100:50",
+            "--check-step", "25", "--critical-scan-max", "200"]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "unbounded" in out and not re.search(r"\bnan\b", out, flags=re.IGNORECASE), out
+
+
+def test_an_undamped_mode_no_actuator_reaches_is_refused_whatever_sigma():
+    # beta = 0 puts both supports, and so both actuators, at the car's centre: they exert no yaw moment,
+    # and the yaw mode of the train at rest is undamped
+    with pytest.raises(InputError, match=r"params: .* not damped: .* whatever sigma"):
+        trainss.design_active(ONE_CAR.replace(beta=0.0), speeds=[0.0, 100.0], check_step=25.0,
+                              critical_scan_max=200.0, sigma=0.0)

@@ -203,30 +203,35 @@ def _measured(model: _Model, layout: _Layout) -> tuple[np.ndarray, np.ndarray]:
 
 def _require_reachable(model: _Model, layout: _Layout, sigma: float, U: float) -> None:
     """Refuse a sigma that no controller reaches: a mode with Re(s) > -sigma that the actuators
-    cannot move, or that the sensors cannot see (its left or right eigenvector orthogonal to
-    B_u or C_m; the Riccati equations of A + sigma I would have no stabilizing solution)."""
-    eigenvalues, right = np.linalg.eig(model.A)
-    left = np.linalg.inv(right).conj().T
+    cannot move or the sensors cannot see (the Hautus test: [A - s I, B_u] or [A - s I; C_m]
+    loses rank, to 1e-9 of its norm; the Riccati equations of A + sigma I would have no
+    stabilizing solution). Singular values, not eigenvectors, so a repeated root is tested too."""
+    A = model.A
+    n = A.shape[0]
+    n_train = n - model.G.shape[0]
     C_m, _ = _measured(model, layout)
-    n_train = model.A.shape[0] - model.G.shape[0] if model.G.size else model.A.shape[0]
-    for matrix, vectors, cannot in ((model.B_u.T, left, "the actuators cannot move"),
-                                    (C_m, right, "the sensors cannot see")):
-        reach = np.linalg.norm(matrix @ vectors, axis=0) / (
-            np.linalg.norm(vectors, axis=0) * max(np.linalg.norm(matrix), np.finfo(float).tiny))
-        blocked = (reach < 1e-9) & (eigenvalues.real > -sigma)
-        if np.any(blocked):
-            i = int(np.argmax(np.where(blocked, eigenvalues.real, -np.inf)))
-            share = np.linalg.norm(right[n_train:, i]) / np.linalg.norm(right[:, i])
-            # the disturbance's band-pass filters are stable by construction: an unstable mode is the train's
+    eigenvalues = np.linalg.eigvals(A)
+    # an undamped mode (Re(s) zero to round-off) counts as reaching Re(s) = 0 > -sigma
+    slow = eigenvalues[eigenvalues.real >= -sigma - 1e-9 * np.abs(eigenvalues)]
+    for s in slow[np.argsort(-slow.real)]:
+        shifted = A - s * np.eye(n)
+        for pencil, cannot in ((np.hstack([shifted, model.B_u]), "the actuators cannot move"),
+                               (np.vstack([shifted, C_m]).conj().T, "the sensors cannot see")):
+            left, values, _ = np.linalg.svd(pencil)
+            if values[-1] > 1e-9 * max(values[0], np.finfo(float).tiny):
+                continue
+            share = np.linalg.norm(left[n_train:, -1])
+            # the disturbance's band-pass filters are stable by construction: an undamped mode is the train's
+            damped = s.real < -1e-9 * abs(s) if s else False
             owner = ("the design model's disturbance (its band-pass filters, slowest at the lowest positive grid "
-                     "speed)" if share > 0.5 and eigenvalues[i].real < 0 else "the train")
-            mode = f"{cannot} a mode of {owner} at s = {eigenvalues[i]:.3g} 1/s"
-            if eigenvalues[i].real >= 0:
-                raise InputError(f"params: at U = {U:g} m/s {mode}, which is unstable: no controller with actuators "
+                     "speed)" if share > 0.5 and damped else "the train")
+            mode = f"{cannot} a mode of {owner} at s = {s:.3g} 1/s"
+            if not damped:
+                raise InputError(f"params: at U = {U:g} m/s {mode}, which is not damped: no controller with actuators "
                                  f"on cars {list(layout.actuators)} and sensors on cars {list(layout.sensors)} "
-                                 "stabilizes the train, whatever sigma")
+                                 "makes the train asymptotically stable, whatever sigma")
             raise InputError(f"sigma = {sigma:g} 1/s is out of range at U = {U:g} m/s: {mode}, so no controller puts "
-                             f"it at Re(s) <= -sigma; allowed range [0, {-eigenvalues[i].real:.3g}) 1/s here")
+                             f"it at Re(s) <= -sigma; allowed range [0, {-s.real:.3g}) 1/s here")
 
 
 def _lqg_gains(model: _Model, layout: _Layout, weights: _Weights) -> tuple[np.ndarray, np.ndarray]:
@@ -302,7 +307,9 @@ class ActiveDesign:
         The weights (N, m/s^2, m) and the pole-placement margin (1/s).
     passive_wd_rms_mps2, active_wd_rms_mps2 : ndarray, shape (N, 3)
         W_d-weighted RMS floor acceleration (front, centre, rear support) of
-        every car under the field at ``params.U``, without and with control.
+        every car under the field at ``params.U``, without and with control;
+        the passive ones are ``inf`` where the train alone is not
+        asymptotically stable at ``params.U`` (its response is unbounded).
     passive_stroke_rms_m, active_stroke_rms_m : ndarray, shape (N, 2)
         RMS stroke (front, rear) of every car.
     actuator_rms_n : ndarray, shape (len(actuators), 2)
@@ -510,8 +517,8 @@ class _Schedule:
         except (np.linalg.LinAlgError, ValueError, control.ControlArgument) as exc:  # ill-conditioned Riccati equations
             magnitudes = np.abs(model.A[model.A != 0])
             raise InputError(f"params: the design's Riccati equations at U = {U:g} m/s have no accurate solution for "
-                             f"this train (scipy: {str(exc).split(';')[0]}); its state matrix spans "
-                             f"{magnitudes.max() / magnitudes.min():.1e} in magnitude, far from the presets'") from None
+                             f"this train and these weights (scipy: {str(exc).split(';')[0]}); the entries of its state "
+                             f"matrix span {magnitudes.max() / magnitudes.min():.1e} in magnitude") from None
 
     def extended(self, speeds: Iterable[float]) -> "_Schedule":
         """The schedule with designs at further speeds."""
@@ -769,7 +776,10 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
     stems = {"a": [f"a_wd_{p}[{j}]" for j in every for p in FLOOR_POINTS],
              "d": [f"d_{e}[{j}]" for j in every for e in ("front", "rear")]}
     passive = plant(params, ("comfort", "strokes"))
-    passive_rms = _statistics(passive, params, field_, stems["a"] + stems["d"])
+    # a train that is not asymptotically stable at U has no stationary response: unbounded RMS
+    drifts = np.max(np.linalg.eigvals(np.asarray(passive.A)).real) >= 0
+    passive_rms = (np.full(len(stems["a"] + stems["d"]), math.inf) if drifts
+                   else _statistics(passive, params, field_, stems["a"] + stems["d"]))
     loop = schedule.closed_loop(U_design, ("comfort", "strokes"))
     active_rms = _statistics(loop, params, field_, stems["a"] + stems["d"] + layout.actuator_names)
     split = 3 * n

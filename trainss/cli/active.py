@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import math
 
+import numpy as np
+
 from ..active import METHODS, design_active
 from ..buffeting import BuffetingForce
 from ._common import Command, UsageError, add_train_arguments, parse_range, print_json, train_from_args
@@ -53,6 +55,10 @@ def _speed(value: float) -> str:
     return f"{value:.1f} m/s" if math.isfinite(value) else "none"
 
 
+def _rms(value: float) -> str:
+    return f"{value:8.4f}" if math.isfinite(value) else f"{'unbounded':>9s}"
+
+
 def _run(args: argparse.Namespace) -> int:
     params = train_from_args(args)
     field = BuffetingForce(speed_ratio=args.speed_ratio, strouhal=args.strouhal, log_width=args.log_width,
@@ -70,9 +76,11 @@ def _run(args: argparse.Namespace) -> int:
     print(f"{design.method.upper()} at U = {params.U:g} m/s; actuators on car(s) "
           f"{', '.join(map(str, design.actuators))}; scheduled on {design.schedule_speeds_mps.size} speeds")
     print("W_d-weighted RMS floor acceleration [m/s^2], passive -> active (ratio)")
+    if not np.all(np.isfinite(design.passive_wd_rms_mps2)):
+        print(f"(passive: unbounded, the train alone is not asymptotically stable at U = {params.U:g} m/s)")
     print(f"{'car':>4s} " + " ".join(f"{p:>26s}" for p in ("front", "centre", "rear")))
     for j in range(params.n_cars):
-        cells = " ".join(f"{design.passive_wd_rms_mps2[j, k]:8.4f} -> {design.active_wd_rms_mps2[j, k]:7.4f} "
+        cells = " ".join(f"{_rms(design.passive_wd_rms_mps2[j, k])} -> {design.active_wd_rms_mps2[j, k]:7.4f} "
                          f"({design.wd_ratio[j, k]:5.3f})" for k in range(3))
         print(f"{j + 1:4d} {cells}")
     for car, (front, rear) in zip(design.actuators, design.actuator_rms_n):
