@@ -24,14 +24,20 @@ FORCE = TravellingForce(wavelength=30.0)
 
 def test_every_explicit_validation_raises_an_input_error():
     # `raise ValueError(...)` / `raise TypeError(...)` in the package would be read by the command line
-    # as an internal error; tools/input_errors.py rewrites them
+    # as an internal error (a traceback, exit 1) instead of bad input (one line, exit 2)
+    replacement = {"ValueError": "InputError", "TypeError": "InputTypeError"}
     found = []
     for path in sorted(PACKAGE.rglob("*.py")):
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.Raise) and isinstance(node.exc, ast.Call) \
-                    and isinstance(node.exc.func, ast.Name) and node.exc.func.id in ("ValueError", "TypeError"):
-                found.append(f"{path.relative_to(PACKAGE)}:{node.lineno}")
-    assert found == []
+                    and isinstance(node.exc.func, ast.Name) and node.exc.func.id in replacement:
+                builtin = node.exc.func.id
+                found.append(f"trainss/{path.relative_to(PACKAGE)}:{node.lineno}: write `raise "
+                             f"{replacement[builtin]}(...)` instead of `raise {builtin}(...)`")
+    assert not found, ("validations must raise trainss.errors.InputError (a ValueError) or InputTypeError (also a "
+                       "TypeError), imported with `from .errors import InputError, InputTypeError` (`from ..errors` "
+                       "in trainss/cli/), and doctests then show `trainss.errors.InputError: ...`:\n"
+                       + "\n".join(found))
 
 
 def test_input_errors_are_value_and_type_errors():
