@@ -359,3 +359,15 @@ def test_an_undamped_mode_no_actuator_reaches_is_refused_whatever_sigma():
     with pytest.raises(InputError, match=r"params: .* not damped: .* whatever sigma"):
         trainss.design_active(ONE_CAR.replace(beta=0.0), speeds=[0.0, 100.0], check_step=25.0,
                               critical_scan_max=200.0, sigma=0.0)
+
+
+def test_huge_frequencies_and_amplitudes_give_the_asymptotes_not_nan():
+    # |W_d| falls as a power of f above its band: at 1e300 Hz it is 0 to double precision, not inf / inf
+    gains = trainss.weighting_gain([1e6, 1e300])
+    assert np.all(np.isfinite(gains)) and gains[1] <= gains[0]
+    np.testing.assert_allclose(trainss.weighting_gain([0.5, 4.0]), [0.853, 0.512], atol=5e-4)  # ISO 2631-1 Table 3
+    # Wz = 0.896 (b^3 F(f) / f)^(1/10) grows as b^0.3: 1e300 m/s^2 gives 1e90 times Wz(1 m/s^2)
+    ratio = trainss.sperling_wz_sinusoid(1e300, 2.0) / trainss.sperling_wz_sinusoid(1.0, 2.0)
+    assert ratio == pytest.approx(1e90, rel=1e-12)
+    assert float(trainss.sperling_lateral_factor(1e300)) == 1.0
+

@@ -395,7 +395,7 @@ class ActiveDesign:
         >>> d.controller(75.0).output_labels
         ['u_front[1]', 'u_rear[1]']
         """
-        return self._schedule.controller(real_scalar("U", U, low=0.0, unit="m/s"))
+        return self._schedule.controller(real_scalar("U", U, low=0.0, high=LARGEST_MAGNITUDE, unit="m/s"))
 
     def closed_loop(self, U: float, outputs: Iterable[str] | str = ("comfort",)) -> control.StateSpace:
         """The train with the controller at speed U, SI units.
@@ -421,7 +421,7 @@ class ActiveDesign:
         >>> d.closed_loop(100.0, "floor").output_labels[-1]
         'u_rear[1]'
         """
-        return self._schedule.closed_loop(real_scalar("U", U, low=0.0, unit="m/s"), outputs)
+        return self._schedule.closed_loop(real_scalar("U", U, low=0.0, high=LARGEST_MAGNITUDE, unit="m/s"), outputs)
 
     def to_dict(self) -> dict:
         """JSON-ready summary (SI; NaN as None is left to the printer).

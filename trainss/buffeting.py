@@ -638,10 +638,10 @@ def response_csd(params: TrainParameters, force: BuffetingForce, f_hz: Any, *,
     """
     check_params(params)
     f = real_points("f_hz", f_hz, low=0.0, low_open=True, unit="Hz")
+    sff = force_csd(params, force, f)      # first: it checks the field and the wavelengths V_E / f
     mats = assemble(params, without=without, sparse=True)
     n = params.n_cars
     blocks = _dynamic_blocks(_matrix_blocks(mats), 2 * np.pi * f)
-    sff = force_csd(params, force, f)
     identity = np.broadcast_to(np.eye(2 * n).reshape(n, 2, 2 * n), (f.size, n, 2, 2 * n))
     h = solve_block_tridiagonal(*blocks, identity).reshape(f.size, 2 * n, 2 * n)
     return h @ sff @ np.conj(h.transpose(0, 2, 1))

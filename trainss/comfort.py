@@ -186,9 +186,14 @@ def weighting_gain(f_hz: Any, weighting: control.LTI | None = None) -> np.ndarra
     [0.853, 0.512]
     """
     f = nonnegative_values("f_hz", f_hz, unit="Hz")
-    system = _siso(weighting)
-    values = system(2j * np.pi * f.ravel(), squeeze=False) if f.size else np.zeros((1, 1, 0))
-    return np.abs(np.asarray(values).reshape(-1)).reshape(f.shape)
+    system = control.tf(_siso(weighting))
+    num, den = (np.trim_zeros(np.asarray(c[0][0], dtype=float), "f") for c in (system.num, system.den))
+    # |k| prod |s - z| / prod |s - p| summed in logs: the polynomials themselves overflow above ~1e50 Hz
+    s = 2j * np.pi * f.reshape(-1, 1)
+    with np.errstate(divide="ignore"):  # |s - z| = 0 at a zero on the axis: log 0 = -inf, the gain 0
+        logs = (math.log(abs(num[0] / den[0])) + np.log(np.abs(s - np.roots(num))).sum(axis=1)
+                - np.log(np.abs(s - np.roots(den))).sum(axis=1))
+    return np.exp(logs).reshape(f.shape)
 
 
 def apply_weighting(signal: Any, timepts: Any, weighting: control.LTI | None = None) -> np.ndarray:
@@ -458,8 +463,8 @@ def sperling_lateral_factor(f_hz: Any) -> np.ndarray:
     [0.8, 6.5, 1.0]
     """
     f = nonnegative_values("f_hz", f_hz, unit="Hz")
-    safe = np.where(f > 0, f, 1.0)
-    return np.where(f < 5.4, 0.8 * f**2, np.where(f < 26.0, 650.0 / safe**2, 1.0))
+    low, middle = np.minimum(f, 5.4), np.clip(f, 5.4, 26.0)  # each branch on its own range: no overflow
+    return np.where(f < 5.4, 0.8 * low**2, np.where(f < 26.0, 650.0 / middle**2, 1.0))
 
 
 def sperling_wz_sinusoid(amplitude_mps2: Any, f_hz: Any) -> np.ndarray:
@@ -489,7 +494,9 @@ def sperling_wz_sinusoid(amplitude_mps2: Any, f_hz: Any) -> np.ndarray:
     f = nonnegative_values("f_hz", f_hz, unit="Hz")
     if np.any(f == 0):
         raise InputError(f"f_hz = {f_hz!r} is out of range; allowed range (0, inf) Hz")
-    return SPERLING_WZ_CONSTANT * ((100.0 * b) ** 3 * sperling_lateral_factor(f) / f) ** 0.1
+    # in logs: (100 b)^3 overflows for b above 1e100 m/s^2 while Wz itself does not
+    with np.errstate(divide="ignore"):  # b = 0: log 0 = -inf, Wz = 0
+        return SPERLING_WZ_CONSTANT * np.exp(0.1 * (3 * np.log(100.0 * b) + np.log(sperling_lateral_factor(f) / f)))
 
 
 def sperling_wz(f_hz: Any, psd: Any) -> np.ndarray:
