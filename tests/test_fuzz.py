@@ -371,3 +371,11 @@ def test_huge_frequencies_and_amplitudes_give_the_asymptotes_not_nan():
     assert ratio == pytest.approx(1e90, rel=1e-12)
     assert float(trainss.sperling_lateral_factor(1e300)) == 1.0
 
+
+
+@pytest.mark.parametrize("change", [{"force_limit": 1e9}, {"field": BuffetingForce(strouhal=10.0)}])
+def test_an_h_infinity_synthesis_slycot_cannot_finish_is_an_input_error_naming_the_method(change):
+    # SB10AD finds no stabilizing controller for these weights or this field, though the LQG loop
+    # reaches a finite gamma: the method and weights, not a bug, so exit 2 with what to try
+    with pytest.raises(InputError, match=r"method = 'hinf'.*method='lqg'"):
+        trainss.design_active(ONE_CAR, method="hinf", **DESIGN | change)

@@ -251,7 +251,7 @@ def _lqg_controller(model: _Model, layout: _Layout, K: np.ndarray, L: np.ndarray
     return A_k, L, -K, np.zeros((K.shape[0], L.shape[1]))
 
 
-def _hinf_controller(model: _Model, layout: _Layout, weights: _Weights, lqg):
+def _hinf_controller(model: _Model, layout: _Layout, weights: _Weights, lqg, U: float):
     """SB10AD on the sigma-shifted generalized plant; gamma started from the LQG loop's."""
     try:
         from slycot import sb10ad
@@ -271,7 +271,13 @@ def _hinf_controller(model: _Model, layout: _Layout, weights: _Weights, lqg):
     A_k, B_k, C_k, D_k = lqg
     start = generalized.lft(control.ss(A_k + weights.sigma * np.eye(A_k.shape[0]), B_k, C_k, D_k), n_u, n_y)
     gamma0 = 1.01 * float(control.norm(start, "inf"))
-    gamma_opt = sb10ad(n, n_w + n_y + n_u, C.shape[0], n_u, n_y, gamma0, A, B, C, D, job=1, gtol=_GAMMA_RTOL)[0]
+    failed = (f"method = 'hinf': SB10AD (slycot) finds no stabilizing H-infinity controller at U = {U:g} m/s for "
+              f"these weights and this field, though the LQG controller reaches gamma = {gamma0:.4g}; use "
+              "method='lqg' or weights and field nearer the defaults")
+    try:
+        gamma_opt = sb10ad(n, n_w + n_y + n_u, C.shape[0], n_u, n_y, gamma0, A, B, C, D, job=1, gtol=_GAMMA_RTOL)[0]
+    except SlycotArithmeticError:
+        raise InputError(failed) from None
     # the controller of a suboptimal gamma: the optimal one is near-singular, and SB10AD's
     # bisection can stop just below the gamma its own stability test accepts
     for factor in _SUBOPTIMAL:
@@ -282,8 +288,7 @@ def _hinf_controller(model: _Model, layout: _Layout, weights: _Weights, lqg):
             continue
         A_k, B_k, C_k, D_k = out[1:5]
         return A_k - weights.sigma * np.eye(A_k.shape[0]), B_k, C_k, D_k
-    raise RuntimeError(f"SB10AD found no stabilizing H-infinity controller up to gamma = {gamma0:.4g}, "
-                       "which the LQG controller achieves; try method='lqg' or other weights")
+    raise InputError(failed)
 
 
 # ---- the result ---------------------------------------------------------------------------------
@@ -378,7 +383,7 @@ class ActiveDesign:
         Parameters
         ----------
         U : float
-            Train speed, m/s (>= 0).
+            Train speed, m/s (0 to 1e30).
 
         Returns
         -------
@@ -403,7 +408,7 @@ class ActiveDesign:
         Parameters
         ----------
         U : float
-            Train speed, m/s (>= 0).
+            Train speed, m/s (0 to 1e30).
         outputs : str or iterable of str
             Output groups of the train (see `trainss.plant`), every car; the
             actuator forces ``u_front[j]``, ``u_rear[j]`` (N) follow them.
@@ -511,7 +516,7 @@ class _Schedule:
             K, L = _lqg_gains(model, self.layout, self.weights)
             if self.method == "lqg":
                 return K, L
-            return _hinf_controller(model, self.layout, self.weights, _lqg_controller(model, self.layout, K, L))
+            return _hinf_controller(model, self.layout, self.weights, _lqg_controller(model, self.layout, K, L), U)
         except InputError:
             raise
         except (np.linalg.LinAlgError, ValueError, control.ControlArgument) as exc:  # ill-conditioned Riccati equations
