@@ -21,6 +21,7 @@ Part 2 has no active suspension: every row is context or verification.
 
 from __future__ import annotations
 
+import importlib.util
 import math
 import pathlib
 
@@ -39,6 +40,7 @@ TAIL = 5
 FORCE_LIMIT = 5e3       # N RMS per actuator
 TRADE_OFF_WEIGHTS = (50.0, 150.0, 400.0, 1e3, 2.5e3, 5e3, 2e4)   # force_limit as a weight, N
 POINTS = ("front", "centre", "rear")
+HAS_SLYCOT = importlib.util.find_spec("slycot") is not None
 
 
 def _simulated(design, seconds: float, seed: int):
@@ -79,8 +81,10 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
     options = dict(speeds=speeds, check_step=10.0 if fast else 2.0, force_limit=FORCE_LIMIT)
     tail = design_active(table2, actuators=[TAIL], **options)
     every = design_active(table2, **options)
-    hinf = design_active(table2, actuators=[TAIL], method="hinf", **options)
-    designs = {"LQG, tail car": tail, "LQG, every car": every, "H-inf, tail car": hinf}
+    designs = {"LQG, tail car": tail, "LQG, every car": every}
+    # H-infinity synthesis needs slycot, an optional extra: the base install reports the LQG designs alone
+    if HAS_SLYCOT:
+        designs["H-inf, tail car"] = design_active(table2, actuators=[TAIL], method="hinf", **options)
 
     passive = buffeting_response(table2, field, [table2.U])
     comfort = design_dampers(table2, field, objective="comfort", car=TAIL, speeds=[table2.U], sigma=0.1,
@@ -119,7 +123,9 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
     b.axvline(1e-3 * FORCE_LIMIT, color="C3", ls=":", label=f"{FORCE_LIMIT / 1e3:g} kN RMS limit")
     b.axvline(1e-3 * cancel.max(), color="0.3", ls="-.", lw=0.8,
               label=f"force that cancels the tail car's load, {cancel.max() / 1e3:.2f} kN")
-    b.plot([1e-3 * hinf.actuator_rms_n.max()], [hinf.wd_ratio[TAIL - 1].max()], "C3s", label="H-inf, tail car")
+    if "H-inf, tail car" in designs:
+        hinf = designs["H-inf, tail car"]
+        b.plot([1e-3 * hinf.actuator_rms_n.max()], [hinf.wd_ratio[TAIL - 1].max()], "C3s", label="H-inf, tail car")
     b.set_xlabel("largest actuator RMS force [kN]")
     b.set_ylabel("tail car: worst floor point $a_{W_d}$, active / passive")
     b.set_yscale("log")
@@ -185,6 +191,10 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
                                criterion="max Re(s) < 0 at every check speed",
                                note="eigenvalues of control.interconnect(train(U), controller(U))"),
         ]
+    if not HAS_SLYCOT:
+        rows.append(Check.context(FIGURE, "H-inf, tail car", "not run: slycot is not installed", "",
+                                  note="H-infinity synthesis uses slycot's SB10AD; pip install 'trainss[control]' "
+                                       "adds it and this design"))
     meets = bool(np.all(tail.wd_ratio[TAIL - 1] <= 0.5) and np.all(tail.actuator_rms_n < FORCE_LIMIT)
                  and tail.stable and tail.check_speeds_mps[0] == 0.0 and tail.check_speeds_mps[-1] >= 400.0)
     rows += [

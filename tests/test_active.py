@@ -1,5 +1,8 @@
 import importlib.util
 import math
+import os
+import subprocess
+import sys
 
 import control
 import numpy as np
@@ -182,3 +185,17 @@ def test_lti_response_agrees_with_buffeting_response_for_the_train():
         theirs = buffeting_response(params, field, [params.U])
         np.testing.assert_allclose(ours.rms[0:6:2], theirs.y_rms_m[0], rtol=1e-6)
         np.testing.assert_allclose(ours.rms[6:].reshape(3, 3), theirs.a_wd_rms_mps2[0], rtol=1e-6)
+
+
+def test_the_active_analysis_runs_on_the_base_install_without_slycot(tmp_path):
+    """`trainss reproduce` must pass on `pip install -e .` alone: without slycot the active analysis
+    reports its LQG designs and says the H-infinity one was not run (it once failed the whole job)."""
+    script = ("import sys; sys.modules['slycot'] = None\n"
+              "from trainss.analyses import active_table2\n"
+              f"rows = active_table2.run({str(tmp_path)!r}, fast=True)\n"
+              "print('|'.join(f'{r.quantity}={r.value}' for r in rows if r.quantity.startswith('H-inf')))\n")
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300,
+                          env={**os.environ, "OPENBLAS_NUM_THREADS": "1", "MPLBACKEND": "Agg"})
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.strip() == "H-inf, tail car=not run: slycot is not installed"
+    assert (tmp_path / "active.png").stat().st_size > 0
