@@ -308,6 +308,9 @@ def test_public_functions_refuse_hostile_values_with_input_errors(name, monkeypa
     (lambda: trainss.design_active(ONE_CAR, **DESIGN | {"check_step": 1.7976931348623157e308}), ("check_step",)),
     (lambda: trainss.buffeting_response(TRAIN, FIELD, [80.0], keep_psd=np.array([0.5, 1.0])), ("keep_psd",)),
     # designs the Riccati equations cannot give: refused with the reason
+    (lambda: trainss.design_active(ONE_CAR, **DESIGN, sensor_noise={"stroke": 1e-300}), ("sensor_noise['stroke']",)),
+    (lambda: trainss.design_active(ONE_CAR, **DESIGN, sensor_noise={"acceleration": 1e300}),
+     ("sensor_noise['acceleration']",)),
     (lambda: trainss.design_active(ONE_CAR, **DESIGN | {"acceleration_scale": 1e-300}), ("acceleration_scale",)),
     (lambda: trainss.design_active(ONE_CAR, **DESIGN | {"force_limit": 1e300}), ("force_limit",)),
     (lambda: trainss.design_active(ONE_CAR, **DESIGN | {"speeds": [0.6]}), ("sigma", "disturbance")),

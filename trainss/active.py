@@ -605,7 +605,9 @@ def _noise(value: Any) -> dict:
     if unknown:
         raise InputError(f"sensor_noise has unknown key(s) {unknown}; allowed keys: {sorted(DEFAULT_SENSOR_NOISE)}")
     for key, density in value.items():
-        noise[key] = real_scalar(f"sensor_noise[{key!r}]", density, low=0.0, low_open=True)
+        default = DEFAULT_SENSOR_NOISE[key]
+        noise[key] = real_scalar(f"sensor_noise[{key!r}]", density, low=default / _WEIGHT_SPAN,
+                                 high=default * _WEIGHT_SPAN)
     return noise
 
 
@@ -680,7 +682,8 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
         Every closed-loop pole at a grid speed has Re(s) <= -sigma, 1/s (>= 0).
     sensor_noise : dict, optional
         One-sided noise densities ``{"stroke": m, "velocity": m/s,
-        "acceleration": m/s^2}`` per sqrt(Hz) (default `DEFAULT_SENSOR_NOISE`).
+        "acceleration": m/s^2}`` per sqrt(Hz) (default `DEFAULT_SENSOR_NOISE`;
+        each within a factor 1e6 of its default, like the weights).
     field : BuffetingForce, optional
         The random field (default `trainss.BuffetingForce()`: St = 0.1,
         log-width 0.25, V_E = 0.8 U, C_E = 0.06, frozen).
