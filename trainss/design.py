@@ -848,6 +848,10 @@ def damper_problem(params: TrainParameters, force: TravellingForce | None = None
                              "frozen field")
         speeds = params.U * np.linspace(0.6, 1.0, 5) if speeds is None else speeds
         speeds = increasing_grid("speeds", speeds, low=0.0, low_open=True, unit="m/s")
+        if force.variance(params.replace(U=float(speeds[-1]))) == 0:
+            raise InputError(f"the buffeting field is zero (F_E = C_E rho_f a U^2/2 with C_E = {force.C_E:g}, "
+                             f"rho_f = {params.rho_f:g} kg/m^3), so every design has a zero comfort RMS: give a "
+                             "train in air (rho_f > 0) and C_E > 0")
         # the result's train runs at the highest design speed; the margin holds at every one
         params = params.replace(U=float(speeds[-1]))
     else:
