@@ -217,10 +217,10 @@ def _require_reachable(model: _Model, layout: _Layout, sigma: float, U: float) -
         shifted = A - s * np.eye(n)
         for pencil, cannot in ((np.hstack([shifted, model.B_u]), "the actuators cannot move"),
                                (np.vstack([shifted, C_m]).conj().T, "the sensors cannot see")):
-            left, values, _ = np.linalg.svd(pencil)
+            values = np.linalg.svd(pencil, compute_uv=False)
             if values[-1] > 1e-9 * max(values[0], np.finfo(float).tiny):
                 continue
-            share = np.linalg.norm(left[n_train:, -1])
+            share = np.linalg.norm(np.linalg.svd(pencil)[0][n_train:, -1])  # where the blocked mode lives
             # the disturbance's band-pass filters are stable by construction: an undamped mode is the train's
             damped = s.real < -1e-9 * abs(s) if s else False
             owner = ("the design model's disturbance (its band-pass filters, slowest at the lowest positive grid "

@@ -230,8 +230,8 @@ class BuffetingForce:
         """True when the spectrum is the user's table."""
         return self.table_f_hz is not None
 
-    def _moving(self, params: TrainParameters) -> float:
-        """U > 0, after checking that the field at this train is within double range.
+    def _checked_speed(self, params: TrainParameters) -> float:
+        """U > 0, once the field at this train is checked to lie within double range.
 
         The convection speed V_E, the band of frequencies and the force amplitude F_E
         (or a table's variance) must lie within `trainss.LARGEST_MAGNITUDE` (1e30) of
@@ -280,7 +280,7 @@ class BuffetingForce:
 
     def _table_scale(self, params: TrainParameters) -> float:
         """U / U0 of Strouhal similarity (1 without a table speed)."""
-        U = self._moving(params)
+        U = self._checked_speed(params)
         return 1.0 if self.table_speed_mps is None else U / self.table_speed_mps
 
     def convection_speed(self, params: TrainParameters) -> float:
@@ -301,7 +301,7 @@ class BuffetingForce:
         >>> BuffetingForce(speed_ratio=0.5).convection_speed(preset("sakuma2008-table2"))
         51.15
         """
-        return self.speed_ratio * self._moving(params)
+        return self.speed_ratio * self._checked_speed(params)
 
     def amplitude(self, params: TrainParameters) -> float:
         """F_E = C_E rho_f a U^2 / 2, N/m (the paper's sinusoid).
@@ -321,7 +321,7 @@ class BuffetingForce:
         >>> round(BuffetingForce().amplitude(preset("sakuma2008-table2")), 1)
         683.5
         """
-        U = self._moving(params)
+        U = self._checked_speed(params)
         return 0.5 * self.C_E * params.rho_f * params.radius * U * U
 
     def centre_frequency(self, params: TrainParameters) -> float:
@@ -344,7 +344,7 @@ class BuffetingForce:
         """
         if self.is_tabulated:
             return float(self.table_f_hz[int(np.argmax(self.table_psd))]) * self._table_scale(params)
-        return self.strouhal * self._moving(params) / (2 * params.radius)
+        return self.strouhal * self._checked_speed(params) / (2 * params.radius)
 
     def variance(self, params: TrainParameters) -> float:
         """int S df, (N/m)^2 (F_E^2 / 2 for the log-normal band).
@@ -1150,7 +1150,7 @@ def buffeting_response(params: TrainParameters, force: BuffetingForce | None = N
     n, n_pos = params.n_cars, len(names)
     require_memory(f"the matrices of a {n}-car train", banded_bytes(n))
     for U in (speeds.min(), speeds.max()):       # the field is within range at every speed between
-        force._moving(params.replace(U=float(U)))
+        force._checked_speed(params.replace(U=float(U)))
     clearance = (params.tunnel_radius_ratio - 1.0) * params.radius
     wd = wd_weighting()
 
