@@ -5,6 +5,7 @@ The command line runs in this process through `trainss.cli.main`, so an exceptio
 traceback. Trains are small and examples few: each command gets a handful of hypothesis examples
 over its numeric options (huge, tiny, negative, zero, NaN, inf, not a number), the same ones on every
 run; ``TRAINSS_FUZZ_EXAMPLES=200 python -m pytest tests/test_fuzz.py`` explores further, at random.
+The last section keeps each defect that exploring found as one direct call (each failed before its fix).
 """
 
 from __future__ import annotations
