@@ -235,7 +235,7 @@ class BuffetingForce:
 
         The convection speed V_E, the band of frequencies and the force amplitude F_E
         (or a table's variance) must lie within `trainss.LARGEST_MAGNITUDE` (1e30) of
-        their units, the bound of every train field, so that squares and products of
+        their units (F_E may also be 0), the bound of every train field, so that squares and products of
         the response stay finite; the message gives the field parameter's range at
         this speed.
         """
@@ -271,11 +271,16 @@ class BuffetingForce:
                              f"range [{1 / big:g}, {big:g}] Hz; strouhal = {self.strouhal!r}, allowed range "
                              f"[{factor * math.exp(spread) / big:.3g}, {factor * big * math.exp(-spread):.3g}] {at} "
                              f"and log_width = {self.log_width!r}")
-        amplitude = 0.5 * self.C_E * params.rho_f * params.radius * U * U
-        if not amplitude <= big:
-            limit = big / (0.5 * params.rho_f * params.radius * U * U)
+        # zero (no air, C_E = 0) is a zero field; a nonzero one within [1e-30, 1e30] N/m, or its squares
+        # underflow and the comfort ratios become 0 / 0
+        pressure = 0.5 * params.rho_f * params.radius * U * U
+        amplitude = self.C_E * pressure
+        if amplitude != 0 and not 1 / big <= amplitude <= big:
             raise InputError(f"the field's force amplitude F_E = C_E rho_f a U^2 / 2 = {amplitude:.3g} N/m {at} is out of "
-                             f"range, allowed at most {big:g} N/m; C_E = {self.C_E!r}, allowed range [0, {limit:.3g}] {at}")
+                             f"range, allowed 0 or [{1 / big:g}, {big:g}] N/m; {at} rho_f = {params.rho_f!r} kg/m^3 "
+                             f"allows C_E in [{1 / big / pressure:.3g}, {big / pressure:.3g}] and C_E = {self.C_E!r} "
+                             f"allows rho_f in [{params.rho_f / amplitude / big:.3g}, {params.rho_f / amplitude * big:.3g}]"
+                             " kg/m^3 (or 0)")
         return U
 
     def _table_scale(self, params: TrainParameters) -> float:
