@@ -292,6 +292,8 @@ def test_public_functions_refuse_hostile_values_with_input_errors(name, monkeypa
     (lambda: trainss.buffeting_response(TRAIN, FIELD, [1e30]), ("F_E", "1e+30")),
     (lambda: trainss.design_active(ONE_CAR.replace(rho_f=1.8e-160), **DESIGN), ("F_E", "C_E")),   # 0/0 ratios
     (lambda: trainss.buffeting_response(TRAIN.replace(rho_f=1e-160), FIELD), ("F_E", "C_E")),
+    (lambda: trainss.buffeting_response(TRAIN, BuffetingForce(table_f_hz=[1.0, 2.0], table_psd=[1e-320, 1e-320])),
+     ("table_psd", "variance")),
     (lambda: BuffetingForce(log_width=1e300), ("log_width", "1e+300")),
     (lambda: BuffetingForce(log_width=5e-324), ("log_width", "5e-324")),
     (lambda: trainss.design_active(ONE_CAR, **DESIGN, field=BuffetingForce(C_E=1e300)), ("C_E", "F_E")),

@@ -258,10 +258,10 @@ class BuffetingForce:
                                  f"{self.table_speed_mps!r} m/s is too far from U")
             variance = float(np.trapezoid(self.table_psd, self.table_f_hz)) * scale**4 if scale < big**0.25 \
                 else math.inf
-            if not variance <= big * big / 2:
+            if not 1 / (2 * big * big) <= variance <= big * big / 2:
                 raise InputError(f"the table's variance scaled to U = {U:g} m/s is {variance:.3g} (N/m)^2, out of "
-                                 f"range, allowed at most {big * big / 2:g} (N/m)^2 (an RMS force of {big:g} N/m); "
-                                 "lower table_psd or give table_speed_mps nearer U")
+                                 f"range, allowed range [{1 / (2 * big * big):g}, {big * big / 2:g}] (N/m)^2 (RMS "
+                                 f"forces of 1/{big:g} to {big:g} N/m); scale table_psd or give table_speed_mps nearer U")
             return U
         f_E = self.strouhal * U / (2 * params.radius)
         spread = LOGNORMAL_SPAN * self.log_width
