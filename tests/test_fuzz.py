@@ -398,3 +398,14 @@ def test_an_h_infinity_synthesis_slycot_cannot_finish_is_an_input_error_naming_t
     # reaches a finite gamma: the method and weights, not a bug, so exit 2 with what to try
     with pytest.raises(InputError, match=r"method = 'hinf'.*method='lqg'"):
         trainss.design_active(ONE_CAR, method="hinf", **DESIGN | change)
+
+
+@pytest.mark.parametrize("json", [[], ["--json"]])
+def test_an_unstable_active_design_exits_1_saying_why_on_stderr(json, capsys):
+    # C_E = 7.2e6 makes the design model's disturbance so large that the scheduled loop is unstable
+    # at some check speed: a design that failed its check, exit 1 with one line (and the same with --json)
+    argv = ["design-active", "--speeds", "0:200:100", "--check-step", "20", "--critical-scan-max", "300",
+            *SMALL, "--C_E", "7196186", *json]
+    assert main(argv) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("trainss: ") and "unstable" in err[0], err

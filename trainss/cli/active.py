@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 
 import numpy as np
 
@@ -70,9 +71,13 @@ def _run(args: argparse.Namespace) -> int:
                            stroke_scale=args.stroke_scale, sigma=args.sigma, field=field,
                            check_step=args.check_step, critical_scan_max=args.critical_scan_max)
     data = design.to_dict()
+    worst = data["closed_loop"]
+    if not design.stable:  # a design that failed its own check: exit 1, saying where
+        print(f"trainss: the closed loop is unstable at {worst['at_speed_mps']:g} m/s (largest Re(s) "
+              f"{worst['max_real_part_per_s']:.3g} 1/s): the design failed its stability check", file=sys.stderr)
     if args.json:
         print_json(data)
-        return 0
+        return 0 if design.stable else 1
     print(f"{design.method.upper()} at U = {params.U:g} m/s; actuators on car(s) "
           f"{', '.join(map(str, design.actuators))}; scheduled on {design.schedule_speeds_mps.size} speeds")
     print("W_d-weighted RMS floor acceleration [m/s^2], passive -> active (ratio)")
@@ -86,7 +91,6 @@ def _run(args: argparse.Namespace) -> int:
     for car, (front, rear) in zip(design.actuators, design.actuator_rms_n):
         print(f"actuator RMS force, car {car}: front {front:.0f} N, rear {rear:.0f} N "
               f"(limit {design.force_limit_n:g} N)")
-    worst = data["closed_loop"]
     print(f"closed loop {'stable' if design.stable else 'UNSTABLE'} over {worst['speeds_mps'][0]:g}-"
           f"{worst['speeds_mps'][1]:g} m/s: largest Re(s) {worst['max_real_part_per_s']:.3f} 1/s at "
           f"{worst['at_speed_mps']:g} m/s")
