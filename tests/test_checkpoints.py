@@ -275,12 +275,17 @@ def test_a_killed_local_worker_is_one_line_and_the_map_resumes(tmp_path, slow_re
     out = tmp_path / "map.nc"
     killed = []
 
-    def kill_a_worker():
-        _wait_for(lambda: len(_chunks(out)) >= 1)
+    def workers() -> list[int]:
         # the workers are the fork server's children (this process's grandchildren)
-        workers = [pid for pid in _descendants(os.getpid()) if _parent(pid) != os.getpid()]
-        os.kill(max(workers), signal.SIGKILL)
-        killed.append(max(workers))
+        return [pid for pid in _descendants(os.getpid()) if _parent(pid) != os.getpid()]
+
+    def kill_a_worker():
+        # a chunk is checkpointed (this process computes chunks while the workers start) and a
+        # worker has started
+        _wait_for(lambda: len(_chunks(out)) >= 1 and workers())
+        worker = max(workers())
+        os.kill(worker, signal.SIGKILL)
+        killed.append(worker)
 
     thread = threading.Thread(target=kill_a_worker)
     thread.start()

@@ -77,10 +77,15 @@ def is_oscillatory(eigenvalue: complex, scale: float) -> bool:
 
 
 def eigensystem(A: np.ndarray, vectors: bool = False):
-    """Eigenvalues (and right eigenvectors, columns) of one dense state matrix ``A``."""
+    """Eigenvalues (and right eigenvectors, columns) of one dense state matrix ``A``, complex.
+
+    numpy's LAPACK driver, as `SpeedModel.eigenvalues`: at 64 states scipy's
+    wrapper (its workspace query) costs 10-20 % more a solve.
+    """
     if vectors:
-        return scipy.linalg.eig(A, check_finite=False)
-    return scipy.linalg.eigvals(A, check_finite=False)
+        values, vecs = np.linalg.eig(A)
+        return values.astype(complex, copy=False), vecs.astype(complex, copy=False)
+    return np.linalg.eigvals(A).astype(complex, copy=False)
 
 
 # ---- the quadratic eigenvalue problem in mass-normalised coordinates -----------------------

@@ -694,10 +694,15 @@ class SpeedModel:
         A2 = np.block([[zero, zero], [-solve(K2), zero]])
         return A0, A1, A2
 
+    @functools.cached_property
+    def _coefficient_sizes(self) -> tuple[float, ...]:
+        """The largest entries of A0, A1 and A2 (a map's global check asks at every solve)."""
+        return tuple(float(np.max(np.abs(A), initial=0.0)) for A in self._state_coefficients)
+
     def _representable(self, name: str, speeds: Any) -> np.ndarray:
         """The speeds, refused (`trainss.InputError`) where A(U) would overflow double precision."""
         grid = np.atleast_1d(np.asarray(speeds, dtype=float))
-        sizes = [float(np.max(np.abs(A), initial=0.0)) for A in self._state_coefficients]
+        sizes = self._coefficient_sizes
         with np.errstate(over="ignore"):
             bound = sizes[0] + grid * sizes[1] + grid * grid * sizes[2]
         too_fast = ~(bound < _LARGEST_ENTRY)

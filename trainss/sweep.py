@@ -21,6 +21,7 @@ half-written map.
 
 from __future__ import annotations
 
+import collections
 import concurrent.futures
 import contextlib
 import functools
@@ -246,9 +247,26 @@ def _run_local(tasks: list[dict], workers: int | None, on_done, hint: str) -> No
         pool = concurrent.futures.ProcessPoolExecutor(max_workers=count, mp_context=fresh_context(),
                                                       initializer=exit_with_parent, initargs=(os.getpid(),))
         try:
-            futures = [pool.submit(_compute_chunk, task) for task in tasks]
-            for future in concurrent.futures.as_completed(futures):
-                on_done(future.result())
+            # two chunks in flight per worker, the rest queued here (a cancelled future in the
+            # pool's queue breaks its error handling when a worker dies: CPython 3.11)
+            queued = collections.deque(tasks)
+            running: set = set()
+
+            def top_up() -> None:
+                while queued and len(running) < 2 * count:
+                    running.add(pool.submit(_compute_chunk, queued.popleft()))
+
+            top_up()
+            # the workers' fresh interpreters take 1-2 s to import trainss: until one of them has
+            # finished a chunk, this process computes chunks from the end of the queue (the same
+            # pure function, so the map is the same)
+            while queued and not any(future.done() for future in running):
+                on_done(_compute_chunk(queued.pop()))
+            while running:
+                done, running = concurrent.futures.wait(running, return_when=concurrent.futures.FIRST_COMPLETED)
+                for future in done:
+                    on_done(future.result())
+                top_up()
         except concurrent.futures.process.BrokenProcessPool:
             cause = _worker_deaths(pool)
             raise RunError(f"a worker process of scheduler='processes' died ({cause}); {hint}") from None
