@@ -106,12 +106,14 @@ def critical_map_problem(points: int = 50):
     return params, sweep, np.arange(0.0, 401.0, 4.0)
 
 
-def routes(params, sweep, speeds) -> collections.Counter:
+def routes(params, sweep, speeds) -> tuple[collections.Counter, float]:
     """How each column's onset was found, by the map's own engine on the map's own chunks.
 
     Repeats, serially, what `stability_map` runs for this sweep (its chunking
     and continuation neighbours: the sweep module's internals, used here on
-    purpose) and counts the routes of `trainss._critical.FirstOnset`.
+    purpose) and counts the routes of `trainss._critical.FirstOnset`; also the
+    dense eigenvalue solves per column (``FirstOnset.solves``, plus the
+    spectrum at the train's own U that the map stores).
     """
     import trainss.sweep as sweep_module
     from trainss._critical import first_onsets
@@ -121,6 +123,7 @@ def routes(params, sweep, speeds) -> collections.Counter:
     row = len(sweep[last])
     size = sweep_module._chunk_columns(len(columns), row, False)
     counter: collections.Counter = collections.Counter()
+    solves = 0
     for start in range(0, len(columns), size):
         chunk = columns[start:start + size]
         models = [speed_model(p) for p in chunk]
@@ -129,7 +132,16 @@ def routes(params, sweep, speeds) -> collections.Counter:
         found = first_onsets(models, speeds, sweep_module._parents(start, len(chunk), row), known=known,
                              neighbours=above)
         counter.update(r.route for r in found)
-    return counter
+        solves += sum(r.solves + 1 for r in found)
+    return counter, solves / len(columns)
+
+
+def solve_ms(params, speeds) -> float:
+    """Time (ms) of one dense eigenvalue solve of the map's size (numpy's driver, as the engine)."""
+    family = speed_model(params)
+    matrices = [family.state_matrix(float(U)) for U in speeds]
+    best, _ = _timed(lambda: [np.linalg.eigvals(A) for A in matrices], repeats=3)
+    return 1e3 * best / len(matrices)
 
 
 def measure_critical(points: int = 50, share: int = 10, with_routes: bool = True) -> dict:
@@ -152,7 +164,8 @@ def measure_critical(points: int = 50, share: int = 10, with_routes: bool = True
            "ratio_serial": base_serial_s / serial_s, "ratio_two_cores": 0.5 * base_serial_s / two_s,
            "max_difference": max(differences), "type_mismatches": type_mismatches}
     if with_routes:
-        out["routes"] = routes(params, sweep, speeds)
+        out["routes"], out["solves_per_column"] = routes(params, sweep, speeds)
+        out["solve_ms"] = solve_ms(params, speeds)
     return out
 
 
@@ -188,6 +201,10 @@ def main() -> None:
     print(f"  largest |critical speed - baseline's|: {r['max_difference']:.1e} m/s, "
           f"type mismatches: {r['type_mismatches']}")
     print(f"  routes: {dict(r['routes'])}")
+    budget_ms = 1e3 * r["baseline_serial_s"] / r["columns"] / CRITICAL_GOAL_RATIO
+    print(f"  dense eigenvalue solves per column: {r['solves_per_column']:.1f} at {r['solve_ms']:.2f} ms each = "
+          f"{r['solves_per_column'] * r['solve_ms']:.2f} ms a column; {CRITICAL_GOAL_RATIO:.0f}x the baseline "
+          f"allows {budget_ms:.2f} ms a column for everything")
     lo = measure_loci(30 if args.quick else 100)
     print(f"5-car {lo['points']} x {lo['points']} (U x k_theta) map: 2 workers {lo['two_workers_s']:.2f} s, "
           f"serial {lo['serial_s']:.2f} s, baseline eigenvalue loop {lo['baseline_s']:.2f} s "

@@ -78,7 +78,9 @@ def test_bench_stability_map_baseline_finds_the_maps_onsets():
             U, kind, _ = bench.baseline_first_onset(params.replace(C_N=c_n, k_theta=k_theta), speeds)
             assert kind in ("flutter", "divergence")
             assert abs(float(ds["critical_speed"].values[i, j]) - U) < 0.01
-    assert sum(bench.routes(params, sweep, speeds).values()) == 6
+    found, solves_per_column = bench.routes(params, sweep, speeds)
+    assert sum(found.values()) == 6
+    assert 1 < solves_per_column < speeds.size + 30  # the stored spectrum and at least one more
 
 
 def test_bench_long_onsets_baseline_finds_the_same_onsets():

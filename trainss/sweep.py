@@ -248,15 +248,16 @@ def _run_local(tasks: list[dict], workers: int | None, on_done, hint: str) -> No
                                                       initializer=exit_with_parent, initargs=(os.getpid(),))
         try:
             # two chunks in flight per worker, the rest queued here (a cancelled future in the
-            # pool's queue breaks its error handling when a worker dies: CPython 3.11)
+            # pool's queue breaks its error handling when a worker dies: CPython 3.11); at first
+            # at least one is kept for this process
             queued = collections.deque(tasks)
             running: set = set()
 
-            def top_up() -> None:
-                while queued and len(running) < 2 * count:
+            def top_up(limit: int) -> None:
+                while queued and len(running) < limit:
                     running.add(pool.submit(_compute_chunk, queued.popleft()))
 
-            top_up()
+            top_up(min(2 * count, len(tasks) - 1))
             # the workers' fresh interpreters take 1-2 s to import trainss: until one of them has
             # finished a chunk, this process computes chunks from the end of the queue (the same
             # pure function, so the map is the same)
@@ -266,7 +267,7 @@ def _run_local(tasks: list[dict], workers: int | None, on_done, hint: str) -> No
                 done, running = concurrent.futures.wait(running, return_when=concurrent.futures.FIRST_COMPLETED)
                 for future in done:
                     on_done(future.result())
-                top_up()
+                top_up(2 * count)
         except concurrent.futures.process.BrokenProcessPool:
             cause = _worker_deaths(pool)
             raise RunError(f"a worker process of scheduler='processes' died ({cause}); {hint}") from None
@@ -467,7 +468,9 @@ def stability_map(params: TrainParameters, sweep: Mapping[str, Iterable[float]],
         Local processes (default, all cores), this process only, or an
         existing Dask cluster; all give identical results.
     workers : int, optional
-        Number of local processes (``"processes"`` only; default all cores).
+        Number of local worker processes (``"processes"`` only; default all
+        cores). While they start (a fresh interpreter each, 1-2 s), this
+        process computes chunks too.
     out : path, optional
         netCDF file to write (atomically). While the map runs, ``<out>.lock``
         holds it (a second run on the same file is refused), and finished
