@@ -115,6 +115,19 @@ def test_processes_give_the_same_dataset_as_serial():
     xr.testing.assert_identical(small_map(scheduler="processes", workers=2), small_map())
 
 
+def test_a_continued_map_on_processes_equals_the_serial_one():
+    # two chunks of whole k_theta rows, continued column to column: the calling process computes
+    # one while the worker starts, the worker the other
+    params = TABLE1_AIR.replace(n_cars=3)
+    sweep = {"C_N": np.linspace(0.0, 0.02, 11), "k_theta": np.linspace(0.0, 6.0e7, 10)}
+    assert sweep_module._chunk_columns(110, 10, False) == 100
+    run = lambda **kw: stability_map(params, sweep, speeds=np.arange(0.0, 401.0, 10.0), progress=False,  # noqa: E731
+                                     **kw)
+    on_processes, serial = run(scheduler="processes", workers=2), run(scheduler="serial")
+    xr.testing.assert_identical(on_processes, serial)
+    assert np.isfinite(serial["critical_speed"].values).all()  # every column has an onset to agree on
+
+
 # ---- checkpoints and resume -----------------------------------------------------------------
 def _count_chunks(monkeypatch) -> list[int]:
     calls: list[int] = []
