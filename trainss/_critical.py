@@ -59,10 +59,11 @@ def spectral_scale(eigs: np.ndarray) -> np.ndarray:
 def unstable_mask(eigs: np.ndarray, scale: float | np.ndarray | None = None) -> np.ndarray:
     """True for the eigenvalues (last axis: one spectrum) that grow, by the one tolerance."""
     eigs = np.asarray(eigs)
+    size = np.abs(eigs)
     if scale is None:
-        scale = spectral_scale(eigs)
+        scale = np.maximum(1.0, np.max(size, axis=-1, initial=0.0))  # spectral_scale
     scale = np.asarray(scale)[..., None] if np.ndim(scale) else scale
-    return (eigs.real > INSTABILITY_RTOL * scale) & (np.abs(eigs) > ZERO_RTOL * scale)
+    return (eigs.real > INSTABILITY_RTOL * scale) & (size > ZERO_RTOL * scale)
 
 
 def unstable_count(eigs: np.ndarray) -> np.ndarray | int:
@@ -163,6 +164,16 @@ def _block(rows, sparse: bool):
     return np.block(rows)
 
 
+def _bordered(P, column: np.ndarray, row: np.ndarray, sparse: bool):
+    """[[P, column], [row, 0]] (filled in place when dense: np.block costs more than the solve)."""
+    if sparse:
+        return _block([[P, _column(column)], [row[None, :], np.zeros((1, 1))]], True)
+    n = P.shape[0]
+    B = np.zeros((n + 1, n + 1), dtype=np.result_type(P, column, row))
+    B[:n, :n], B[:n, n], B[n, :n] = P, column, row
+    return B
+
+
 def _column(x: np.ndarray) -> np.ndarray:
     return np.asarray(x).reshape(-1, 1)
 
@@ -225,12 +236,15 @@ def refine_flutter(pencil: Pencil, U: float, omega: float, v: np.ndarray) -> Cro
         J[2 * n + 1, :n], J[2 * n + 1, n:2 * n] = -c.imag, c.real
     for iteration in range(_NEWTON_ITERATIONS):
         s = 1j * omega
-        P = pencil.at(s, U)
+        C = pencil.damping(U)
+        P = (s * s) * pencil.M + s * C + pencil.stiffness(U)
         r = P @ v
         if iteration and _at_round_off(P, r, v):
             break
-        a = 1j * (pencil.slope_s(s, U) @ v)
-        b = pencil.slope_U(s, U) @ v
+        # the columns dP/d(omega) v = i (2 s M + C) v and dP/dU v = (s C1 + K1 + 2 U K2) v, from
+        # matrix-vector products (forming the matrices costs more at these sizes)
+        a = 1j * ((2.0 * s) * (pencil.M @ v) + C @ v)
+        b = s * (pencil.C1 @ v) + pencil.K1 @ v + (2.0 * U) * (pencil.K2 @ v)
         if pencil.sparse:
             Pr, Pi = P.real.tocsr(), P.imag.tocsr()
             J = _block([[Pr, -Pi, _column(a.real), _column(b.real)],
@@ -271,7 +285,7 @@ def _flutter_slope(pencil: Pencil, U: float, omega: float, v: np.ndarray) -> com
     """
     s = 1j * omega
     Ps_v = pencil.slope_s(s, U) @ v
-    B = _block([[pencil.at(s, U), _column(Ps_v)], [v.conj()[None, :], np.zeros((1, 1))]], pencil.sparse)
+    B = _bordered(pencil.at(s, U), Ps_v, v.conj(), pencil.sparse)
     rhs = np.zeros(pencil.n + 1, dtype=complex)
     rhs[-1] = 1.0
     wm = _solve(B.conj().T, rhs)
@@ -291,13 +305,12 @@ def refine_divergence(pencil: Pencil, U: float, v: np.ndarray) -> Crossing | Non
     if not np.any(v):
         return None
     c = v / np.dot(v, v)
-    zero = np.zeros((1, 1))
     for iteration in range(_NEWTON_ITERATIONS):
         K = pencil.stiffness(U)
         r = K @ v
         if iteration and _at_round_off(K, r, v):
             break
-        J = _block([[K, _column(pencil.stiffness_slope(U) @ v)], [c[None, :], zero]], pencil.sparse)
+        J = _bordered(K, pencil.stiffness_slope(U) @ v, c, pencil.sparse)
         step = _solve(J, np.concatenate([-r, [1.0 - np.dot(c, v)]]))
         if step is None:
             return None
@@ -311,7 +324,7 @@ def refine_divergence(pencil: Pencil, U: float, v: np.ndarray) -> Crossing | Non
         return None
     # lambda'(U) at s = 0: P_s = C(U), P_U = dK/dU; the adjoint of [[K, C v], [v^T, 0]]
     Cv = pencil.damping(U) @ v
-    B = _block([[pencil.stiffness(U), _column(Cv)], [v[None, :], zero]], pencil.sparse)
+    B = _bordered(pencil.stiffness(U), Cv, v, pencil.sparse)
     rhs = np.zeros(n + 1)
     rhs[-1] = 1.0
     wm = _solve(B.T, rhs)
@@ -330,13 +343,12 @@ def refine_eigenvalue(pencil: Pencil, U: float, s: complex, v: np.ndarray) -> tu
     n = pencil.n
     v = np.asarray(v, dtype=complex)
     c = v / np.vdot(v, v)
-    zero = np.zeros((1, 1))
     for iteration in range(_NEWTON_ITERATIONS):
         P = pencil.at(s, U)
         r = P @ v
         if iteration and _at_round_off(P, r, v):
             return complex(s), v
-        J = _block([[P, _column(pencil.slope_s(s, U) @ v)], [c.conj()[None, :], zero]], pencil.sparse)
+        J = _bordered(P, pencil.slope_s(s, U) @ v, c.conj(), pencil.sparse)
         step = _solve(J, np.concatenate([-r, [1.0 - np.vdot(c, v)]]))
         if step is None:
             return None
