@@ -199,3 +199,16 @@ def test_the_active_analysis_runs_on_the_base_install_without_slycot(tmp_path):
     assert done.returncode == 0, done.stderr[-2000:]
     assert done.stdout.strip() == "H-inf, tail car=not run: slycot is not installed"
     assert (tmp_path / "active.png").stat().st_size > 0
+
+
+def test_the_modal_frequency_response_equals_direct_solves_across_frequency_blocks():
+    # 80 outputs x 300 states: the modal products run on blocks of 87 frequencies, so 100 frequencies
+    # take two blocks; every frequency must equal C (i omega - A)^-1 B + D solved directly
+    from trainss.buffeting import _frequency_response
+    rng = np.random.default_rng(3)
+    n, n_out, n_in = 300, 80, 4
+    A = rng.normal(size=(n, n)) / np.sqrt(n) - 2.0 * np.eye(n)
+    B, C, D = rng.normal(size=(n, n_in)), rng.normal(size=(n_out, n)), rng.normal(size=(n_out, n_in))
+    omega = np.linspace(0.0, 20.0, 100)
+    direct = np.stack([C @ np.linalg.solve(1j * w * np.eye(n) - A, B) + D for w in omega])
+    assert np.max(np.abs(_frequency_response(A, B, C, D, omega) - direct)) < 1e-10 * np.max(np.abs(direct))

@@ -1694,7 +1694,15 @@ def _frequency_response(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarr
         left = C @ vectors
         right = np.linalg.solve(vectors, B)
         weights = 1.0 / (1j * omega[:, None] - eigenvalues[None, :])
-        return np.einsum("ok,fk,ki->foi", left, weights, right) + D[None]
+        # batched matrix products (BLAS) on blocks of frequencies: numpy's einsum of the three factors
+        # ran an unblocked loop (11 s of a 16 s 15-car design), and one batch of all frequencies would
+        # hold n_f x n_out x n_states numbers at once
+        response = np.empty((omega.size, C.shape[0], B.shape[1]), dtype=complex)
+        block = max(1, int(2**21 // max(1, left.size)))
+        for start in range(0, omega.size, block):
+            scaled = left[None, :, :] * weights[start:start + block, None, :]
+            response[start:start + block] = scaled @ right + D[None]
+        return response
     eye = np.eye(A.shape[0])
     return np.stack([C @ np.linalg.solve(1j * w * eye - A, B) + D for w in omega])
 
@@ -1759,7 +1767,7 @@ def lti_response(sys: control.StateSpace, params: TrainParameters, force: Buffet
         f = increasing_grid("f_hz", f_hz, low=0.0, low_open=True, unit="Hz", min_size=5)
     H = _frequency_response(A, B[:, columns], C, D[:, columns], 2 * np.pi * f)
     csd = force_csd(params, force, f)
-    psd = np.real(np.einsum("foi,fij,foj->of", H, csd, np.conj(H)))
+    psd = np.real(np.sum((H @ csd) * np.conj(H), axis=2)).T   # diag(H S_F H^H), BLAS products
     psd = np.maximum(psd, 0.0)
     full = scipy.integrate.simpson(psd, x=f, axis=1)
     odd = f.size if f.size % 2 else f.size - 1
