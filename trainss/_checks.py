@@ -85,6 +85,14 @@ def outside(value: Any, low: float, high: float, low_open: bool = False, high_op
     return (value <= low if low_open else value < low) | (value >= high if high_open else value > high)
 
 
+def _first_flagged(name: str, array: np.ndarray, flagged: np.ndarray) -> str | None:
+    """``name[i, ...] = value`` of the first flagged element of ``array``, or None when none is."""
+    if not np.any(flagged):
+        return None
+    index = np.unravel_index(int(np.argmax(flagged)), array.shape)
+    return f"{name}[{', '.join(str(int(i)) for i in index)}] = {float(array[index])!r}"
+
+
 def real_scalar(name: str, value: Any, *, low: float = -math.inf, high: float = math.inf,
                 low_open: bool = False, high_open: bool = False, unit: str = "",
                 allow_inf: bool = False) -> float:
@@ -330,14 +338,12 @@ def real_points(name: str, values: Any, *, low: float = -math.inf, high: float =
         wanted = "a non-empty 1-D array" if min_size == 1 else f"at least {min_size} values"
         raise InputError(f"{name} has {array.size} value(s); give {wanted}, {where}"
                          if array.size else f"{name} is empty; give {wanted}, {where}")
-    finite = np.isfinite(array)
-    if not finite.all():
-        i = int(np.argmin(finite))
-        raise InputError(f"{name}[{i}] = {float(array[i])!r} is not finite; {where}")
-    beyond = outside(array, low, high, low_open, high_open)
-    if beyond.any():
-        i = int(np.argmax(beyond))
-        raise InputError(f"{name}[{i}] = {float(array[i])!r} is out of range; {where}")
+    first = _first_flagged(name, array, ~np.isfinite(array))
+    if first:
+        raise InputError(f"{first} is not finite; {where}")
+    first = _first_flagged(name, array, outside(array, low, high, low_open, high_open))
+    if first:
+        raise InputError(f"{first} is out of range; {where}")
     return array
 
 
@@ -548,12 +554,9 @@ def finite_values(name: str, values: Any, *, unit: str = "") -> np.ndarray:
     trainss.errors.InputError: signal[1] = inf is not finite; allowed: finite values in m/s^2
     """
     array = float_array(name, values, unit=unit)
-    bad = ~np.isfinite(array)
-    if np.any(bad):
-        index = np.unravel_index(int(np.argmax(bad)), array.shape)
-        where = ", ".join(str(int(i)) for i in index)
-        raise InputError(f"{name}[{where}] = {float(array[index])!r} is not finite; allowed: finite values"
-                         f"{' in ' + unit if unit else ''}")
+    first = _first_flagged(name, array, ~np.isfinite(array))
+    if first:
+        raise InputError(f"{first} is not finite; allowed: finite values{' in ' + unit if unit else ''}")
     return array
 
 
@@ -589,12 +592,9 @@ def nonnegative_values(name: str, values: Any, shape: tuple[int, ...] | None = N
     array = float_array(name, values, unit=unit)
     if shape is not None and array.shape != shape:
         raise InputError(f"{name} has shape {array.shape}; expected {shape}")
-    bad = ~np.isfinite(array) | (array < 0)
-    if np.any(bad):
-        index = np.unravel_index(int(np.argmax(bad)), array.shape)
-        where = ", ".join(str(int(i)) for i in index)
-        raise InputError(f"{name}[{where}] = {float(array[index])!r} is out of range; allowed range "
-                         f"[0, inf){' ' + unit if unit else ''}")
+    first = _first_flagged(name, array, ~np.isfinite(array) | (array < 0))
+    if first:
+        raise InputError(f"{first} is out of range; allowed range [0, inf){' ' + unit if unit else ''}")
     return array
 
 
