@@ -250,7 +250,7 @@ class BuffetingForce:
                              f"allowed range [{1 / big:g}, {big:g}] m/s; speed_ratio = {self.speed_ratio!r}, allowed "
                              f"range [{1 / big / U:.3g}, {big / U:.3g}] {at}")
         if self.is_tabulated:
-            scale = 1.0 if self.table_speed_mps is None else U / self.table_speed_mps
+            scale = self._similarity(U)
             low, high = self.table_f_hz[0] * scale, self.table_f_hz[-1] * scale
             if not (1 / big <= low and high <= big):
                 raise InputError(f"the table's frequencies scaled to U = {U:g} m/s, {low:.3g}-{high:.3g} Hz, are out of "
@@ -283,10 +283,13 @@ class BuffetingForce:
                              " kg/m^3 (or 0)")
         return U
 
-    def _table_scale(self, params: TrainParameters) -> float:
-        """U / U0 of Strouhal similarity (1 without a table speed)."""
-        U = self._checked_speed(params)
+    def _similarity(self, U: float) -> float:
+        """U / U0 of Strouhal similarity at speed U (1 without a table speed)."""
         return 1.0 if self.table_speed_mps is None else U / self.table_speed_mps
+
+    def _table_scale(self, params: TrainParameters) -> float:
+        """U / U0 of Strouhal similarity at the train, once its field is checked."""
+        return self._similarity(self._checked_speed(params))
 
     def convection_speed(self, params: TrainParameters) -> float:
         """V_E = speed_ratio U, m/s.
