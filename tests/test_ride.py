@@ -11,10 +11,10 @@ import math
 import control
 import numpy as np
 import pytest
-import scipy.integrate
 
 from trainss import (BuffetingForce, InputError, InputTypeError, TrackIrregularity, buffeting_forces,
                      buffeting_response, lti_response, plant, preset, ride_response, weighting_gain)
+from trainss._integrals import integrate
 from trainss.model import assemble, coordinate_layout, track_input
 from trainss.ride import COMBINED, BuffetingSource, RandomSource
 
@@ -27,7 +27,9 @@ def relative(a, b) -> float:
 
 
 def simpson_rms(f, psd):
-    return np.sqrt(scipy.integrate.simpson(psd, x=f, axis=-1))
+    """The RMS by the composite rule every PSD integral uses (Simpson's on the near-even pairs of steps; on an
+    even or geometric grid it is `scipy.integrate.simpson`'s, checked in tests/test_integrals.py)."""
+    return np.sqrt(integrate(psd, f))
 
 
 # ---- the paper's car: buffeting alone is buffeting_response ------------------------------------------
@@ -47,9 +49,11 @@ def test_buffeting_alone_on_the_paper_car_is_buffeting_response(n_cars, U, force
     for j in range(n_cars):
         for p in range(3):
             assert relative(ours.combined.psd_accel[0, j, p], banded.psd_accel[0, j, p]) < 1e-9
-    # on its own modal grid it agrees to that grid's convergence
+    # on its own modal grid it agrees within the two grids' reported convergence (the half-grid changes)
     modal = ride_response(params, force, [U], en12299=False)
-    assert relative(modal.combined.a_wd_rms_mps2, banded.a_wd_rms_mps2) < 1e-5
+    bound = float(banded.grid_change[0] + modal.grid_change[0])
+    assert 0 < bound < 1e-3
+    assert relative(modal.combined.a_wd_rms_mps2, banded.a_wd_rms_mps2) < bound
 
 
 # ---- the bogie train: the track through the plant is the frozen field's direct response --------------
@@ -150,7 +154,7 @@ def test_a_simulated_record_of_both_sources_has_the_spectral_variances():
         checks.append((f"a_wd_{point}[1]", stats.a_wd_rms_mps2[0, 0, p], stats.psd_accel[0, 0, p] * gain))
     for name, rms, psd in checks:
         # a sample mean square over T scatters by sqrt(int G^2 df / T) / int G df (Gaussian record)
-        spread = math.sqrt(scipy.integrate.simpson(psd**2, x=f) / record) / scipy.integrate.simpson(psd, x=f)
+        spread = math.sqrt(integrate(psd**2, f) / record) / integrate(psd, f)
         z = (sample[name] / rms**2 - 1) / spread
         assert abs(z) < 4, (name, z)
 

@@ -28,12 +28,12 @@ from typing import Any, ClassVar, Iterable, Mapping
 
 import control
 import numpy as np
-import scipy.integrate
 import scipy.linalg
 
 from ._arguments import check_params
 from ._checks import force_speeds, increasing_grid, one_of, real_scalar
 from ._critical import all_decaying, eigensystem
+from ._integrals import half_grid, integrate
 from ._limits import (BUFFETING_GRID_POINTS, BUFFETING_PSD_VALUES, dense_state_bytes, require_count,
                       require_memory)
 from ._threads import one_blas_thread
@@ -520,8 +520,9 @@ def _output_psds(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, ome
 class RideStatistics:
     """One source's (or the sum's) statistics versus speed.
 
-    RMS values are the square roots of the one-sided PSDs' Simpson integrals
-    over each speed's grid; NaN at a speed where the train has no stationary
+    RMS values are the square roots of the one-sided PSDs' integrals over
+    each speed's grid (Simpson's rule on near-even pairs of steps, with
+    non-negative weights, as `trainss.buffeting_response`); NaN at a speed where the train has no stationary
     response. Floor quantities are at the result's ``positions`` (front
     pivot, centre, rear pivot at floor height).
 
@@ -897,18 +898,21 @@ def _named_sources(sources: Any) -> list[tuple[str, Any]]:
     return named
 
 
-def _rms(f: np.ndarray, psd: np.ndarray) -> np.ndarray:
-    """sqrt of the Simpson integral over the last axis."""
-    return np.sqrt(np.maximum(scipy.integrate.simpson(psd, x=f, axis=-1), 0.0))
+def _stats_at_speed(f: np.ndarray, psd: np.ndarray, rows: dict, wz: dict | None, en12299: bool,
+                    knots: np.ndarray) -> dict:
+    """RMS values, W_d RMS, Wz (None: left out) and a_YP95 at one speed from the PSDs (n_sources, n_out, n_f).
 
+    Every integral is `trainss._integrals`' (as `trainss.buffeting_response`'s), its breaks the sources' knots.
+    """
+    def rms(values: np.ndarray) -> np.ndarray:
+        return np.sqrt(integrate(values, f, knots))
 
-def _stats_at_speed(f: np.ndarray, psd: np.ndarray, rows: dict, wz: dict | None, en12299: bool) -> dict:
-    """RMS values, W_d RMS, Wz (None: left out) and a_YP95 at one speed from the PSDs (n_sources, n_out, n_f)."""
     accel = psd[:, rows["floor"]]                      # (n_sources, N, P, n_f)
-    out = {"y": _rms(f, psd[:, rows["y"]]), "alpha": _rms(f, psd[:, rows["alpha"]]),
-           "roll": None if rows["roll"] is None else _rms(f, psd[:, rows["roll"]]),
-           "stroke": _rms(f, psd[:, rows["stroke"]]), "accel": _rms(f, accel),
-           "a_wd": weighted_rms_from_psd(f, accel, wd_weighting()), "wz": None if wz is None else sperling_wz(f, accel, **wz),
+    out = {"y": rms(psd[:, rows["y"]]), "alpha": rms(psd[:, rows["alpha"]]),
+           "roll": None if rows["roll"] is None else rms(psd[:, rows["roll"]]),
+           "stroke": rms(psd[:, rows["stroke"]]), "accel": rms(accel),
+           "a_wd": weighted_rms_from_psd(f, accel, wd_weighting(), breaks_hz=knots),
+           "wz": None if wz is None else sperling_wz(f, accel, **wz, breaks_hz=knots),
            "a_yp95": en12299_lateral_comfort_from_psd(f, accel).a_p95_mps2 if en12299 else None}
     return out
 
@@ -916,10 +920,10 @@ def _stats_at_speed(f: np.ndarray, psd: np.ndarray, rows: dict, wz: dict | None,
 _CONVERGED = ("y", "alpha", "roll", "stroke", "accel", "a_wd")
 
 
-def _grid_change(f: np.ndarray, psd: np.ndarray, rows: dict, full: dict) -> float:
-    """Largest relative change of the RMS values when every other grid point is dropped."""
-    odd = f.size if f.size % 2 else f.size - 1
-    coarse = _stats_at_speed(f[:odd:2], psd[..., :odd:2], rows, None, False)
+def _grid_change(f: np.ndarray, psd: np.ndarray, rows: dict, full: dict, knots: np.ndarray) -> float:
+    """Largest relative change of the RMS values when every other grid point (but the knots) is dropped."""
+    kept = half_grid(f, knots)
+    coarse = _stats_at_speed(f[kept], psd[..., kept], rows, None, False, knots)
     changes = [np.abs(coarse[k] / full[k] - 1)[full[k] > 0] for k in _CONVERGED if full[k] is not None]
     return max((float(c.max()) for c in changes if c.size), default=0.0)
 
@@ -938,8 +942,8 @@ def ride_response(params: TrainParameters, sources: Any, speeds: Any = None, *, 
     diag(H L L^H H^H) with H L = C V diag(1 / (i omega - s)) V^-1 B L + D L
     on a frequency grid that merges a log grid over the sources' bands with
     points around every mode (as dense as a mode's half-power band); the
-    PSDs of independent sources add, and the RMS values are Simpson
-    integrals (docs/ride.md).
+    PSDs of independent sources add, and the RMS values are their integrals
+    by Simpson's rule on near-even pairs of steps (docs/ride.md).
 
     Parameters
     ----------
@@ -1083,12 +1087,14 @@ def ride_response(params: TrainParameters, sources: Any, speeds: Any = None, *, 
             drives.append((columns, factor))
         psds = _output_psds(A, B, C, D, 2 * np.pi * f, eigenvalues, vectors, drives)
         psds = np.concatenate([psds, psds.sum(axis=0, keepdims=True)])     # the sum last
-        stats = _stats_at_speed(f, psds, rows, wz, bool(en12299))
+        knots = np.concatenate([np.zeros(0)] + [source.frequency_points(p) for _, source in named
+                                                if hasattr(source, "frequency_points")])
+        stats = _stats_at_speed(f, psds, rows, wz, bool(en12299), knots)
         for s, table in enumerate(tables):
             for k in keys:
                 if stats[k] is not None:
                     table[k][i] = stats[k][s]
-        change[i] = _grid_change(f, psds, rows, stats)
+        change[i] = _grid_change(f, psds, rows, stats, knots)
         if keep_psd is not False:
             kept[i] = (f, [(psd[rows["y"]], psd[rows["stroke"]], psd[rows["floor"]]) for psd in psds])
         total = tables[-1]
