@@ -470,3 +470,26 @@ def test_the_public_api_is_curated():
     tree = ast.parse(MODULES["trainss.__init__"])
     assert not [node.lineno for node in ast.walk(tree)
                 if isinstance(node, ast.ImportFrom) and any(alias.name == "*" for alias in node.names)]
+
+
+# ---- no module over 900 lines ------------------------------------------------------------------------
+MAX_MODULE_LINES = 900
+LONG_MODULES_ELSEWHERE = {  # to be split; an entry that is no longer over the limit fails, so the list only shrinks
+    "trainss/ride.py": "being changed on another branch",
+    "trainss/plots.py": "being changed on another branch",
+    # not yet split (the split branch did model first; these follow in its order)
+    "trainss/_critical.py": "not split yet",
+    "trainss/response.py": "not split yet",
+    "trainss/comfort.py": "not split yet",
+    "trainss/waves.py": "not split yet",
+    "trainss/parameters.py": "not split yet",
+    "trainss/harness/reproduce.py": "not split yet",
+}
+
+
+def test_no_module_is_over_900_lines():
+    lines = {path.relative_to(PACKAGE.parent).as_posix(): len(path.read_text().splitlines())
+             for path in sorted(PACKAGE.rglob("*.py"))}
+    long = {path for path, count in lines.items() if count > MAX_MODULE_LINES}
+    assert long - set(LONG_MODULES_ELSEWHERE) == set(), f"modules over {MAX_MODULE_LINES} lines: split them"
+    assert set(LONG_MODULES_ELSEWHERE) - long == set(), "no longer over the limit: take these entries off the list"
