@@ -493,3 +493,12 @@ def test_no_module_is_over_900_lines():
     long = {path for path, count in lines.items() if count > MAX_MODULE_LINES}
     assert long - set(LONG_MODULES_ELSEWHERE) == set(), f"modules over {MAX_MODULE_LINES} lines: split them"
     assert set(LONG_MODULES_ELSEWHERE) - long == set(), "no longer over the limit: take these entries off the list"
+
+
+def test_every_subpackage_is_installed():
+    # pyproject.toml lists the packages one by one: a module turned into a package must join the list
+    import tomllib
+
+    listed = set(tomllib.loads((PACKAGE.parent / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    found = {".".join(("trainss",) + path.parent.relative_to(PACKAGE).parts) for path in PACKAGE.rglob("__init__.py")}
+    assert found == listed
