@@ -51,7 +51,7 @@ def public_objects(package: types.ModuleType) -> dict[str, object]:
     for info in pkgutil.walk_packages(package.__path__, prefix=f"{root}."):
         if any(info.name == p or info.name.startswith(p + ".") for p in _PRIVATE_SUBPACKAGES):
             continue
-        if info.name.rsplit(".", 1)[-1].startswith("_"):
+        if any(part.startswith("_") for part in info.name.split(".")):  # a private module, or one of a private package
             continue
         modules.append(importlib.import_module(info.name))
     found: dict[str, object] = {}
