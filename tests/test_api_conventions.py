@@ -83,7 +83,7 @@ PLOTS = {
     "trainss.plots.plot_wave_loci": (lambda ax: plots.plot_wave_loci(result("wave_loci"), ax=ax), 2),
     "trainss.waves.WaveLoci.plot": (lambda ax: result("wave_loci").plot(ax=ax), 2),
     "trainss.plots.plot_transmission": (lambda ax: plots.plot_transmission(result("transmission"), ax=ax), 2),
-    "trainss.response.Transmission.plot": (lambda ax: result("transmission").plot(ax=ax), 2),
+    "trainss.response.train_transmission.Transmission.plot": (lambda ax: result("transmission").plot(ax=ax), 2),
     "trainss.plots.plot_damper_design": (lambda ax: plots.plot_damper_design(result("design"), ax=ax), 1),
     "trainss.design.results.DamperDesign.plot": (lambda ax: result("design").plot(ax=ax), 1),
     "trainss.plots.plot_pareto_front": (lambda ax: plots.plot_pareto_front(result("front"), ax=ax), 1),
@@ -103,17 +103,17 @@ PLOTS = {
     "trainss.forcing.ForceAmplitudes.plot": (lambda ax: result("force_amplitudes").plot(ax=ax), 1),
     "trainss.plots.plot_mode_shapes": (
         lambda ax: plots.plot_mode_shapes(result("steady_state").snapshots([0.0, 0.25, 0.5]), ax=ax), 3),
-    "trainss.response.ModeShapes.plot": (
+    "trainss.response.steady.ModeShapes.plot": (
         lambda ax: result("steady_state").snapshots([0.0, 0.25, 0.5]).plot(ax=ax), 3),
     "trainss.plots.plot_steady_state": (lambda ax: plots.plot_steady_state(result("steady_state"), ax=ax), 2),
-    "trainss.response.SteadyState.plot": (lambda ax: result("steady_state").plot(ax=ax), 2),
+    "trainss.response.steady.SteadyState.plot": (lambda ax: result("steady_state").plot(ax=ax), 2),
     "trainss.plots.plot_resonance_speeds": (
         lambda ax: plots.plot_resonance_speeds(result("resonance_speeds"), ax=ax), 1),
-    "trainss.response.ResonanceSpeeds.plot": (lambda ax: result("resonance_speeds").plot(ax=ax), 1),
+    "trainss.response.resonance.ResonanceSpeeds.plot": (lambda ax: result("resonance_speeds").plot(ax=ax), 1),
     "trainss.plots.mark_clearance": (_mark_clearance, 1),
     "trainss.plots.plot_resonance_sweep": (
         lambda ax: plots.plot_resonance_sweep(result("resonance_sweep"), ax=ax), 1),
-    "trainss.response.ResonanceSweep.plot": (lambda ax: result("resonance_sweep").plot(ax=ax), 1),
+    "trainss.response.resonance.ResonanceSweep.plot": (lambda ax: result("resonance_sweep").plot(ax=ax), 1),
     "trainss.plots.plot_travelling_response": (
         lambda ax: plots.plot_travelling_response(result("simulation"), ax=ax), 2),
     "trainss.plots.plot_buffeting_response": (
@@ -190,7 +190,7 @@ TAKES_KWARGS = {
     "trainss.parameters.TrainParameters.replace": lambda **extra: trainss.TrainParameters().replace(**extra),
     "trainss.parameter_sets.preset": lambda **extra: trainss.preset("sakuma2008-table2", **extra),
     "trainss.plots.plot_damper_locus": lambda **extra: plots.plot_damper_locus(result("damper_locus"), **extra),
-    "trainss.response.Transmission.plot": lambda **extra: result("transmission").plot(**extra),
+    "trainss.response.train_transmission.Transmission.plot": lambda **extra: result("transmission").plot(**extra),
     "trainss.stability.EigenLoci.plot": lambda **extra: result("eigen_loci").plot(**extra),
     "trainss.stability.EigenLoci.root_locus": lambda **extra: result("eigen_loci").root_locus(**extra),
     "trainss.waves.Dispersion.plot": lambda **extra: result("dispersion").plot(**extra),
