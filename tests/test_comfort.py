@@ -11,7 +11,7 @@ import scipy.integrate
 
 import scipy.stats
 
-import trainss.comfort as comfort_module
+import trainss.comfort.en12299 as en12299_module
 from trainss import (LateralComfort, apply_weighting,
                      en12299_comfort_class, en12299_lateral_comfort, en12299_lateral_comfort_from_psd,
                      frequency_weighting, sperling_comfort_class, sperling_lateral_factor, sperling_wz,
@@ -326,7 +326,7 @@ def test_spectral_a_yp95_is_converged_in_its_sample_step(monkeypatch):
     psd = np.stack([oscillator_acceleration(f), 3 * oscillator_acceleration(f)])
     base = en12299_lateral_comfort_from_psd(f, psd)
     np.testing.assert_allclose(base.a_p95_mps2[1], math.sqrt(3) * base.a_p95_mps2[0], rtol=1e-10)
-    monkeypatch.setattr(comfort_module, "_OVERSAMPLING", 4.0)
+    monkeypatch.setattr(en12299_module, "_OVERSAMPLING", 4.0)
     finer = en12299_lateral_comfort_from_psd(f, psd)
     assert finer.sample_step_s < base.sample_step_s
     np.testing.assert_allclose(finer.a_p95_mps2, base.a_p95_mps2, rtol=1e-5)
@@ -336,7 +336,7 @@ def test_spectral_a_yp95_is_converged_in_its_sample_step(monkeypatch):
 def test_quadratic_form_quantile_of_equal_terms_is_chi_square(k):
     # both branches: the Talbot inversion up to sum (lambda / max)^2 = 30, the saddlepoint above
     for p in (0.001, 0.5, 0.95, 0.999):               # the ends of the allowed percentiles too
-        q = comfort_module._quadratic_form_quantile(np.full((1, k), 0.7), p)[0]
+        q = en12299_module._quadratic_form_quantile(np.full((1, k), 0.7), p)[0]
         assert q == pytest.approx(0.7 * scipy.stats.chi2.ppf(p, k), rel=3e-6 if k > 30 else 2e-9)
 
 
