@@ -79,9 +79,9 @@ def _mark_clearance(ax):
 # name -> (draw(ax) -> ControlPlot, number of panels)
 PLOTS = {
     "trainss.plots.plot_dispersion": (lambda ax: plots.plot_dispersion(result("dispersion"), ax=ax), 3),
-    "trainss.waves.Dispersion.plot": (lambda ax: result("dispersion").plot(ax=ax), 3),
+    "trainss.waves.dispersion_relation.Dispersion.plot": (lambda ax: result("dispersion").plot(ax=ax), 3),
     "trainss.plots.plot_wave_loci": (lambda ax: plots.plot_wave_loci(result("wave_loci"), ax=ax), 2),
-    "trainss.waves.WaveLoci.plot": (lambda ax: result("wave_loci").plot(ax=ax), 2),
+    "trainss.waves.speed_loci.WaveLoci.plot": (lambda ax: result("wave_loci").plot(ax=ax), 2),
     "trainss.plots.plot_transmission": (lambda ax: plots.plot_transmission(result("transmission"), ax=ax), 2),
     "trainss.response.train_transmission.Transmission.plot": (lambda ax: result("transmission").plot(ax=ax), 2),
     "trainss.plots.plot_damper_design": (lambda ax: plots.plot_damper_design(result("design"), ax=ax), 1),
@@ -193,8 +193,8 @@ TAKES_KWARGS = {
     "trainss.response.train_transmission.Transmission.plot": lambda **extra: result("transmission").plot(**extra),
     "trainss.stability.EigenLoci.plot": lambda **extra: result("eigen_loci").plot(**extra),
     "trainss.stability.EigenLoci.root_locus": lambda **extra: result("eigen_loci").root_locus(**extra),
-    "trainss.waves.Dispersion.plot": lambda **extra: result("dispersion").plot(**extra),
-    "trainss.waves.WaveLoci.plot": lambda **extra: result("wave_loci").plot(**extra),
+    "trainss.waves.dispersion_relation.Dispersion.plot": lambda **extra: result("dispersion").plot(**extra),
+    "trainss.waves.speed_loci.WaveLoci.plot": lambda **extra: result("wave_loci").plot(**extra),
 }
 
 

@@ -15,7 +15,7 @@ import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-import trainss.waves as waves
+import trainss.waves.dispersion_relation as dispersion_relation  # where bands solves its cells
 from trainss import TrainParameters, bands, dispersion, preset
 
 # the slowest of 120 random trains (56 s): Mode 1 overdamped by c_b, Re omega ~ 1e-17 along the zone
@@ -53,13 +53,13 @@ legal_trains = st.builds(
 @example(train=preset("sakuma2008-table1-vacuum", k_f=0.0, k_b=0.0, k_eta=0.0))
 def test_bands_of_any_legal_train_take_bounded_work_and_no_nan(train, monkeypatch):
     solves = []
-    solver = waves.cells_at
+    solver = dispersion_relation.cells_at
 
     def counted(blocks, k, **options):
         solves.append(len(k))
         return solver(blocks, k, **options)
 
-    monkeypatch.setattr(waves, "cells_at", counted)
+    monkeypatch.setattr(dispersion_relation, "cells_at", counted)
     result = bands(train)
     assert len(solves) <= MAX_SOLVES
     for band in result.bands:

@@ -26,7 +26,7 @@ from trainss import (BogieTrainParameters, TravellingForce, bands, dispersion, m
                      resonance_speeds, resonance_sweep, transmission, wave_loci, wavenumbers)
 from trainss.cli import main
 from trainss.model import assemble, bloch_blocks, coordinate_layout, speed_model
-from trainss.waves import _dispersion_from_blocks
+from trainss.waves.dispersion_relation import _dispersion_from_blocks
 
 HS = preset("hs-bogie")  # in the tunnel at 300 km/h, with its dampers
 UNDAMPED = dict(c_f=0.0, c_b=0.0, c_yaw_sec=0.0, c_roll_sec=0.0, c_prim_lat=0.0, c_prim_yaw=0.0, c_eta=0.0,

@@ -424,7 +424,7 @@ def test_the_code_fingerprint_covers_every_module_of_the_package(tmp_path):
     copy = tmp_path / "trainss"
     shutil.copytree(package, copy, ignore=shutil.ignore_patterns("__pycache__"))
     assert sweep_module.source_digest(copy) == sweep_module._code_digest()
-    for module in ("_critical/onset_scan.py", "solvers.py", "_branches.py", "waves.py", "cli/_common.py"):
+    for module in ("_critical/onset_scan.py", "solvers.py", "_branches.py", "waves/dispersion_relation.py", "cli/_common.py"):
         changed = copy / module
         original = changed.read_text()
         changed.write_text(original + "\n# changed\n")

@@ -1,42 +1,5 @@
-"""Free waves in the infinite train: dispersion, bands, decaying waves, loci.
-
-The infinite train is periodic with one car per cell. With the Bloch form
-q_j = Q exp(i(omega t - k j)) of the unit-cell blocks of `trainss.model.bloch_blocks`
-(k: phase change per car, rad; omega in rad/s), free waves satisfy
-
-    D(omega, k) Q = [-omega^2 M + i omega C + K_0 + K_- e^{ik} + K_+ e^{-ik}] Q = 0.
-
-A wave with Re(omega) > 0 and k > 0 travels in +x, from the head toward the tail
-(the direction in which the air flows relative to the train). Velocities use the
-dimensional wavenumber kappa = k / l_car: c_ph = Re(omega)/kappa and
-c_gp = d Re(omega)/d kappa, in m/s. Nothing here re-types the equations of
-motion: every matrix comes from `bloch_blocks` (infinite train) or
-`trainss.model.assemble` (finite train).
-
-The unit cell is a car: the paper's (d = 2 coordinates y, alpha) or a bogie
-car's body with its frames (`trainss.BogieTrainParameters`: d = 7, a body's y,
-alpha, phi and two frames' y_b, psi_b; 5 with Jacobs bogies, a body and the
-shared frame behind it; fewer with ``roll=False`` or ``bogies="fixed"``). The
-cell has 2 d branches, two per mode (the wave travelling either way).
-
-Branch order, shared by every result of this module: branches 2n - 2 and 2n - 1
-are Mode n. Branches are followed continuously along k (or along the speed in
-`wave_loci`) by the similarity of their eigenvectors (modal assurance
-criterion). For the paper's car Mode 1 is translational and Mode 2 rotational
-(yaw): a pair is Mode 1 when its lateral kinetic-energy fraction, averaged along
-the curve (at the lowest speed for `wave_loci`), exceeds that of the other pair.
-For any other cell each mode is named after the coordinates that hold most of its
-kinetic energy (`COORDINATE_KINDS`: lateral, yaw, bogie lateral, bogie yaw), and
-the modes are numbered by kind in that order, then by frequency (the forward
-branch's Re(omega) averaged along the curve, or at the lowest speed).
-
-Numerics: for the paper's car det D = 0 is a quartic in s = i omega, solved in
-closed form for a batch of k at once; any other cell is solved as the
-eigenvalues of its 2d x 2d first-order matrix, batched over k. The branches are
-followed by eigenvector similarity, in the private module `trainss._branches`.
-Part 2's Eq. (7) is the same quartic (a test compares them), and the
-eigenvalue route gives the quartic's roots on the paper's car (a test).
-"""
+"""Free waves at real k: the branches of the dispersion relation (`dispersion`) and their pass bands
+(`bands`), with the branch numbering every result of `trainss.waves` shares."""
 
 from __future__ import annotations
 
@@ -45,21 +8,20 @@ from dataclasses import dataclass, field
 from typing import Any, Iterable
 
 import numpy as np
-import scipy.linalg
 import scipy.optimize
 from numpy.typing import ArrayLike
 
-from ._arguments import check_params
-from ._branches import (Roots, cells_at, energy_shares, follow, gather, lateral_fraction, mode_order, pair_modes,
-                        reorder, solve_cells)
-from ._checks import real_points, speed_scan
-from .errors import InputError
-from .model import BlochBlocks, bloch_blocks
-from .parameters import TrainParameters
-from .plots import plot_dispersion, plot_wave_loci
+from .._arguments import check_params
+from .._branches import (Roots, cells_at, energy_shares, follow, gather, lateral_fraction, mode_order, pair_modes,
+                         reorder)
+from .._checks import real_points
+from ..errors import InputError
+from ..model import BlochBlocks, bloch_blocks
+from ..parameters import TrainParameters
+from ..plots import plot_dispersion
 
-__all__ = ["Dispersion", "dispersion", "Band", "Bands", "bands", "Wavenumbers", "wavenumbers",
-           "WaveOnset", "WaveLoci", "wave_loci"]
+__all__ = ["Dispersion", "dispersion", "Band", "Bands", "bands"]
+
 
 MODE_KINDS = {1: "translational", 2: "rotational"}
 BRANCH_MODES = np.array([1, 1, 2, 2])
@@ -72,12 +34,7 @@ are both its lateral motion (a body point at height h moves by y + (h - h_cg) ph
 modes are the sways, lateral and roll coupled."""
 BODY_COORDINATES = ("y", "alpha", "phi")
 """The coordinate families of the car body (the rest are the bogie frames')."""
-NEPER_DB = 20.0 / math.log(10.0)  # dB per neper (amplitude)
-# an onset's critical root counts as non-oscillatory (divergence) below this fraction of the
-# largest |Re omega| at the onset
-DIVERGENCE_FREQUENCY_FRACTION = 0.05
-# growth rates below this fraction of |omega| are round-off of a marginally stable (undamped) root
-GROWTH_ROUND_OFF = 1e-12
+
 # a sign change of c_gp or c_ph - c_gp is searched for only above this fraction of l_car |omega|
 # (the slope formula's round-off is some 1e-15 of it), and only where there are few of them
 _SIGN_ROUND_OFF = 1e-9
@@ -86,13 +43,13 @@ _BAND_GRID = 1025  # grid points on [0, pi]; edges are then solved for, not read
 
 
 # ---- input checks ---------------------------------------------------------------------------
-def _check_k(k: ArrayLike) -> np.ndarray:
+def check_k(k: ArrayLike) -> np.ndarray:
     """Phase changes per car in [-pi, pi] (rad); a few ulp beyond +-pi are clipped onto it."""
     edge = math.pi * (1 + 1e-12)
     return np.clip(real_points("k", k, low=-edge, high=edge, unit="rad per car"), -math.pi, math.pi)
 
 
-def _car_length(params: TrainParameters) -> float:
+def uniform_car_length(params: TrainParameters) -> float:
     check_params(params)
     if not params.is_uniform:
         raise InputError("the infinite train needs identical cars and joints; "
@@ -178,7 +135,7 @@ class Dispersion:
 
         1 for the paper's car; for a bogie car the rest is in the frames.
         """
-        body = np.array([_family(name) in BODY_COORDINATES for name in self.coordinates])
+        body = np.array([coordinate_family(name) in BODY_COORDINATES for name in self.coordinates])
         return self.energy_fraction[..., body].sum(-1)
 
     @property
@@ -262,12 +219,12 @@ class Dispersion:
         return plot_dispersion(self, **kwargs)
 
 
-def _family(name: str) -> str:
+def coordinate_family(name: str) -> str:
     """A cell coordinate's family: its name before any ``[front]``/``[rear]``."""
     return name.split("[")[0]
 
 
-def _labels(blocks: BlochBlocks, roots: Roots, index: np.ndarray, at_first: bool, general: bool = False
+def branch_labels(blocks: BlochBlocks, roots: Roots, index: np.ndarray, at_first: bool, general: bool = False
             ) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
     """The order of followed branches (m,), and each branch's mode number and kind.
 
@@ -285,7 +242,7 @@ def _labels(blocks: BlochBlocks, roots: Roots, index: np.ndarray, at_first: bool
     pairs = pair_modes(gather(roots.omega, index), shares, at_first=at_first).reshape(-1, 2)  # by frequency
     character = (shares[0] if at_first else shares.mean(0))[pairs[:, 0]]  # (modes, d), forward branches
     kinds = list(dict.fromkeys(COORDINATE_KINDS.values()))
-    share = np.stack([character[:, [COORDINATE_KINDS[_family(name)] == kind for name in blocks.coordinates]].sum(-1)
+    share = np.stack([character[:, [COORDINATE_KINDS[coordinate_family(name)] == kind for name in blocks.coordinates]].sum(-1)
                       for kind in kinds], -1)
     kind = np.argmax(share, axis=-1)
     by_kind = np.argsort(kind, kind="stable")
@@ -299,7 +256,7 @@ def _dispersion_from_blocks(blocks: BlochBlocks, k: np.ndarray, car_length: floa
     ascending = bool(np.all(order[1:] > order[:-1]))
     roots = cells_at(blocks, k if ascending else k[order], general=general)
     index = follow(roots.omega, roots.shapes, blocks.M, general=general)
-    labels, mode, kind = _labels(blocks, roots, index, at_first=False, general=general)
+    labels, mode, kind = branch_labels(blocks, roots, index, at_first=False, general=general)
     index = index[:, labels]
     # within each mode, the larger Re(omega) first at every k (the two only meet where Re omega = 0)
     real = gather(np.ascontiguousarray(roots.omega.real), index)
@@ -387,8 +344,8 @@ def dispersion(params: TrainParameters, k: ArrayLike, *, without: Iterable[str] 
     35.57
     """
     check_params(params)
-    k = _check_k(k)
-    car_length = _car_length(params)
+    k = check_k(k)
+    car_length = uniform_car_length(params)
     return _dispersion_from_blocks(bloch_blocks(params, without=without), k, car_length)
 
 
@@ -476,7 +433,7 @@ class Band:
         frame modes near 0 (the rest is in the frames).
         """
         return float(sum(share for name, share in zip(self.coordinates, self.energy_fractions)
-                         if _family(name) in BODY_COORDINATES))
+                         if coordinate_family(name) in BODY_COORDINATES))
 
     def to_dict(self) -> dict:
         """The band as a JSON-ready dict.
@@ -680,438 +637,9 @@ def bands(params: TrainParameters, *, without: Iterable[str] | str = ()) -> Band
     >>> [(round(x.f_min_hz, 4), round(x.f_max_hz, 4)) for x in b.bands]
     [(0.6924, 0.7114), (0.9018, 1.5086)]
     """
-    car_length = _car_length(params)
+    car_length = uniform_car_length(params)
     blocks = bloch_blocks(params, without=without)
     k = np.linspace(-math.pi, math.pi, 2 * _BAND_GRID - 1)
     grid = _dispersion_from_blocks(blocks, k, car_length)
     return Bands(bands=tuple(_band(_Branch(blocks, car_length, grid, index), grid, index)
                              for index in range(0, grid.omega.shape[1], 2)))
-
-
-# ---- decaying waves -------------------------------------------------------------------------
-@dataclass(frozen=True, eq=False)
-class Wavenumbers:
-    """Complex phase changes per car of the waves at real omega.
-
-    A wave q_j = Q exp(i(omega t - k j)) changes by z = e^{-ik} from car to
-    car: Re(k) is the propagation constant (rad/car) and |Im(k)| = |ln|z||
-    the attenuation constant (neper/car). Im(k) = +-inf marks a wave that
-    vanishes within one car (z = 0 or infinity), as when k_theta = 0.
-
-    The couplers act on the bodies only, so a cell has 2 b waves, b the
-    body's coordinates (2 for the paper's car, 3 for a bogie car with roll):
-    a bogie frame has no neighbour of its own.
-
-    Attributes
-    ----------
-    omega : ndarray, shape (n_omega,)
-        Angular frequencies, rad/s.
-    k : ndarray, shape (n_omega, 2 b), complex
-        The 2 b k at each omega, least attenuated first.
-    car_length : float
-        l_car, m.
-
-    Examples
-    --------
-    >>> from trainss import preset, wavenumbers
-    >>> w = wavenumbers(preset("sakuma2008-table1-vacuum"), [4.4, 5.0])  # 0.70 and 0.80 Hz
-    >>> w.attenuation_db_per_car.round(2)
-    array([ 0.  , 14.48])
-    """
-
-    omega: np.ndarray
-    k: np.ndarray
-    car_length: float
-
-    @property
-    def f_hz(self) -> np.ndarray:
-        """omega/(2 pi), Hz."""
-        return self.omega / (2 * math.pi)
-
-    @property
-    def propagation_constant(self) -> np.ndarray:
-        """Re(k), rad per car, shape (n_omega, 2 b)."""
-        return self.k.real
-
-    @property
-    def attenuation_constant(self) -> np.ndarray:
-        """|Im(k)|, neper per car, shape (n_omega, 2 b)."""
-        return np.abs(self.k.imag)
-
-    @property
-    def attenuation_db_per_car(self) -> np.ndarray:
-        """Attenuation of the least attenuated wave, dB per car, shape (n_omega,).
-
-        0 inside a pass band of an undamped train; the decay per car, far from
-        the excitation, of the response of a long train in a stop band (without
-        flow; with flow the two directions differ, `attenuation_toward_tail_db_per_car`).
-        """
-        return NEPER_DB * self.attenuation_constant.min(-1)
-
-    @property
-    def attenuation_toward_tail_db_per_car(self) -> np.ndarray:
-        """Attenuation of the least attenuated wave that decays toward the tail, dB per car, shape (n_omega,).
-
-        The waves with |z| <= 1 (Im k <= 0): far behind a force, toward the
-        tail, a long train's response decays per car at this rate. With flow
-        it differs from the rate toward the head
-        (`attenuation_toward_head_db_per_car`); without, the two are equal.
-
-        Examples
-        --------
-        >>> from trainss import preset, wavenumbers
-        >>> w = wavenumbers(preset("hs-bogie"), [12.6])  # 2 Hz, at 300 km/h
-        >>> w.attenuation_toward_tail_db_per_car.round(2), w.attenuation_toward_head_db_per_car.round(2)
-        (array([24.07]), array([23.79]))
-        """
-        return self._attenuation_toward(-1)
-
-    @property
-    def attenuation_toward_head_db_per_car(self) -> np.ndarray:
-        """Attenuation of the least attenuated wave that decays toward the head (|z| >= 1), dB per car."""
-        return self._attenuation_toward(1)
-
-    def _attenuation_toward(self, sign: int) -> np.ndarray:
-        toward = np.where(sign * self.k.imag >= 0, self.attenuation_constant, np.inf)
-        return NEPER_DB * toward.min(-1)
-
-
-def wavenumbers(params: TrainParameters, omega: ArrayLike, *, without: Iterable[str] | str = ()) -> Wavenumbers:
-    """Complex k of the waves at real omega (decaying waves).
-
-    With z = e^{-ik}, z D(omega, k) = z^2 (K_+ + i omega C_+) + z (K_0 - omega^2 M
-    + i omega C) + K_- + i omega C_- is a quadratic matrix polynomial in z; its roots are found as
-    a generalised eigenproblem (QZ), which also handles a singular K_+
-    (k_theta = 0 or k_eta = 0). Part 2 Eq. (8) is the same relation.
-
-    For a bogie car the couplers reach only the b body coordinates of the
-    neighbours, so the pencil is linearised in (Q_body, z Q) (size b + d, not
-    2 d): its d - b infinite roots, a frame's lack of any neighbour, are
-    structural and dropped, and the 2 b waves remain (with Jacobs bogies the
-    shared frame also reaches the car behind, and the pencil is written in 1/z).
-
-    Parameters
-    ----------
-    params : TrainParameters or BogieTrainParameters
-        The train (identical cars).
-    omega : array_like
-        Real angular frequencies, rad/s.
-    without : str or iterable of str
-        Term groups to switch off (`trainss.model`).
-
-    Returns
-    -------
-    Wavenumbers
-
-    Examples
-    --------
-    >>> from trainss import preset, wavenumbers
-    >>> w = wavenumbers(preset("sakuma2008-table1-vacuum"), [4.4])
-    >>> round(float(w.propagation_constant[0, 0]), 4) != 0, float(w.attenuation_db_per_car[0])
-    (True, 0.0)
-    >>> wavenumbers(preset("hs-bogie"), [4.4]).k.shape  # a body's y, alpha, phi: six waves
-    (1, 6)
-    """
-    check_params(params)
-    omega = real_points("omega", omega, unit="rad/s")
-    car_length = _car_length(params)
-    blocks = bloch_blocks(params, without=without)
-    body = np.array([_family(name) in BODY_COORDINATES for name in blocks.coordinates])
-    # balance: unknowns (lengths, l* angles) and rows (forces, moments / l*), coefficients of order one
-    half = 0.5 * car_length
-    T = np.diag(np.where([_family(name).startswith("y") for name in blocks.coordinates], 1.0, 1.0 / half))
-    size = np.abs(T @ blocks.K_0 @ T).max()
-    scale = 1.0 / size if size > 0 else 1.0  # (no spring at all holds a free train)
-    M, C, C_minus, C_plus, K_0, K_minus, K_plus = (
-        scale * T @ m @ T for m in (blocks.M, blocks.C, blocks.C_minus, blocks.C_plus, blocks.K_0,
-                                    blocks.K_minus, blocks.K_plus))
-    # the coefficient that reaches only the body's columns is the z^0 one: in z, or (Jacobs) in 1/z;
-    # a cell whose neighbours reach its frames either way is linearised in (Q, z Q)
-    reaches_frames = [bool(np.any((K != 0) | (C != 0), axis=0)[~body].any())
-                      for K, C in ((K_minus, C_minus), (K_plus, C_plus))]
-    reversed_z = reaches_frames[0] and not reaches_frames[1]
-    if reversed_z:
-        K_minus, K_plus, C_minus, C_plus = K_plus, K_minus, C_plus, C_minus
-    interface = np.flatnonzero(body if not all(reaches_frames) else np.ones_like(body))
-    d, b = blocks.size, interface.size
-    select = np.eye(d)[interface]  # Q -> Q_body
-    k = np.empty((omega.size, 2 * b), dtype=complex)
-    for n, w in enumerate(omega):
-        with np.errstate(over="ignore", invalid="ignore"):
-            middle = K_0 - w**2 * M + 1j * w * C
-        if not np.all(np.isfinite(middle)):
-            raise InputError(f"omega[{n}] = {w!r} rad/s is too large: omega^2 M overflows double precision")
-        # (Q_body, z Q): z (Q_body) = select (z Q); z (K_+ + i w C_+)(z Q) = -(K_- + i w C_-) Q_body - middle (z Q)
-        lhs = np.block([[np.zeros((b, b)), select], [-(K_minus + 1j * w * C_minus)[:, interface], -middle]])
-        rhs = np.block([[np.eye(b), np.zeros((b, d))], [np.zeros((d, b)), K_plus + 1j * w * C_plus]])
-        (alpha, beta) = scipy.linalg.eig(lhs, rhs, right=False, homogeneous_eigvals=True)
-        if reversed_z:
-            alpha, beta = beta, alpha
-        with np.errstate(divide="ignore", invalid="ignore"):
-            log_abs = np.log(np.abs(alpha)) - np.log(np.abs(beta))
-        if d > b:  # a frame has no neighbour: d - b roots at z = infinity (in 1/z: at z = 0) whatever omega is
-            kept = np.argsort(-log_abs if reversed_z else log_abs, kind="stable")[:2 * b]
-            alpha, beta, log_abs = alpha[kept], beta[kept], log_abs[kept]
-        angle = np.where((np.abs(alpha) > 0) & (np.abs(beta) > 0), -np.angle(alpha * np.conj(beta)), np.nan)
-        # round-off of an undamped pass band leaves |z| = 1 +- 1e-15; that is a propagating wave
-        log_abs = np.where(np.abs(log_abs) < 1e-12, 0.0, log_abs)
-        row = np.empty(2 * b, dtype=complex)
-        row.real, row.imag = angle, log_abs
-        k[n] = row[np.lexsort((row.real, np.abs(log_abs)))]
-    return Wavenumbers(omega=omega, k=k, car_length=car_length)
-
-
-# ---- loci versus speed ----------------------------------------------------------------------
-@dataclass(frozen=True)
-class WaveOnset:
-    """A loss of stability of the waves at one k as the speed rises.
-
-    The onset of the *infinite* train at the wavenumber k of its
-    `WaveLoci`, a distinct concept from the finite train's `trainss.Onset`
-    (a mode of N cars, with its shape and energy budget): the fields they
-    share (``type``, ``U_mps``, ``f_hz``) mean the same, ``u`` adds the
-    dimensionless speed and the sign of ``f_hz`` the direction of travel.
-
-    Attributes
-    ----------
-    type : str
-        ``"divergence"`` (the critical root is non-oscillatory: a branch's
-        Re(omega) has reached zero, the backward wave is lost) or ``"flutter"``
-        (an oscillatory root becomes unstable, e.g. after two branches coalesce).
-    U_mps : float
-        Speed at the onset, m/s (bisection to 1e-9 relative).
-    u : float
-        The same speed made dimensionless with k0 of `wave_loci`.
-    f_hz : float
-        Re(omega)/2pi of the critical root at the onset, Hz (its sign tells
-        the direction of travel with that of k; of an equal pair, the
-        positive one).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from trainss import preset, wave_loci
-    >>> onset = wave_loci(preset("sakuma2008-table1-air"), np.pi, np.arange(0, 500, 50.0), k0=1e4).onsets[0]
-    >>> onset.type, round(onset.u, 2)
-    ('divergence', 103.13)
-    """
-
-    type: str
-    U_mps: float
-    u: float
-    f_hz: float
-
-    def to_dict(self) -> dict:
-        """JSON-ready ``{"type", "U_mps", "u", "f_hz"}``.
-
-        Examples
-        --------
-        >>> from trainss.waves import WaveOnset
-        >>> WaveOnset("flutter", 300.0, 87.1, 0.5).to_dict()["type"]
-        'flutter'
-        """
-        return {"type": self.type, "U_mps": self.U_mps, "u": self.u, "f_hz": self.f_hz}
-
-
-@dataclass(frozen=True, eq=False)
-class WaveLoci:
-    """omega of the 2 d branches at one k versus the train speed.
-
-    Attributes
-    ----------
-    k : float
-        Phase change per car, rad.
-    speeds : ndarray, shape (n_U,)
-        Train speeds U, m/s.
-    omega : ndarray, shape (n_U, 2 d), complex
-        Angular frequencies, rad/s: branches 2n - 2, 2n - 1 Mode n (as in
-        `Dispersion`) as identified by their shape (a bogie car: their
-        frequency) at the lowest speed, each pair ordered by
-        Re(omega) there, then followed continuously in U by eigenvector
-        similarity. Through an avoided crossing (veering, caused by the
-        gyroscopic coupling) a branch stays continuous while its shape changes
-        character, so a label names the branch's shape at the lowest speed.
-    onsets : tuple of WaveOnset
-        Every loss of stability inside the speed range, slowest first.
-    k0 : float
-        Reference stiffness of the dimensionless view, N/m.
-    velocity_scale, time_scale : float
-        V0 (m/s) and Omega0 (1/s) for that k0: u = U/V0, omega_bar = omega/Omega0.
-    mode : ndarray, shape (2 d,)
-        Mode number of each branch (1, 1, 2, 2, ...).
-    kind : tuple of str
-        Per branch, as `Dispersion.kind` (at the lowest speed).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from trainss import preset, wave_loci
-    >>> loci = wave_loci(preset("sakuma2008-table1-air"), np.pi, [0.0, 100.0], k0=1e4)
-    >>> loci.omega_dimensionless[0].real.round(3)
-    array([ 2.283, -2.283,  2.751, -2.751])
-    """
-
-    k: float
-    speeds: np.ndarray
-    omega: np.ndarray
-    onsets: tuple[WaveOnset, ...]
-    k0: float
-    velocity_scale: float
-    time_scale: float
-    mode: np.ndarray = field(default_factory=BRANCH_MODES.copy)
-    kind: tuple[str, ...] = BRANCH_KINDS
-
-    @property
-    def u(self) -> np.ndarray:
-        """Dimensionless speeds U/V0."""
-        return self.speeds / self.velocity_scale
-
-    @property
-    def omega_dimensionless(self) -> np.ndarray:
-        """omega/Omega0 (Part 2's omega), shape (n_U, 2 d)."""
-        return self.omega / self.time_scale
-
-    def to_dict(self) -> dict:
-        """The JSON of ``trainss loci``: ``{"k", "k0", "onsets"}``.
-
-        Examples
-        --------
-        >>> from trainss import preset, wave_loci
-        >>> wave_loci(preset("sakuma2008-table1-air"), 1.0, [0.0, 10.0]).to_dict()["onsets"]
-        []
-        """
-        return {"k": self.k, "k0": self.k0, "onsets": [o.to_dict() for o in self.onsets]}
-
-    def to_xarray(self):
-        """The loci as an `xarray.Dataset` over (U, branch).
-
-        Examples
-        --------
-        >>> from trainss import preset, wave_loci
-        >>> ds = wave_loci(preset("sakuma2008-table1-air"), 1.0, [0.0, 10.0]).to_xarray()
-        >>> ds["omega_re"].shape
-        (2, 4)
-        """
-        import xarray as xr
-
-        dims = ("U", "branch")
-        return xr.Dataset(
-            {"omega_re": (dims, self.omega.real, {"units": "rad/s"}),
-             "omega_im": (dims, self.omega.imag, {"units": "rad/s"})},
-            coords={"U": ("U", self.speeds, {"units": "m/s"}), "u": ("U", self.u, {"units": "1"}),
-                    "branch": np.arange(self.omega.shape[1]), "mode": ("branch", self.mode),
-                    "kind": ("branch", list(self.kind))},
-            attrs={"k": self.k, "k0": self.k0})
-
-    def plot(self, **kwargs: Any):
-        """Draw Re and Im of omega versus u (`plots.plot_wave_loci`).
-
-        Parameters
-        ----------
-        **kwargs
-            Keyword arguments of `trainss.plots.plot_wave_loci` (``ax``,
-            ``dimensionless``); an unknown one is a ``TypeError``.
-
-        Returns
-        -------
-        control.ControlPlot
-            ``axes`` (2, 1): Re omega and Im omega.
-
-        Examples
-        --------
-        >>> import matplotlib
-        >>> matplotlib.use("Agg")
-        >>> from trainss import preset, wave_loci
-        >>> wave_loci(preset("sakuma2008-table1-air"), 1.0, [0.0, 10.0]).plot().axes.shape
-        (2, 1)
-        """
-        return plot_wave_loci(self, **kwargs)
-
-
-def _cells_versus_speed(params, k: float, speeds: np.ndarray, without) -> tuple[BlochBlocks, Roots]:
-    blocks = [bloch_blocks(params.replace(U=float(U)), without=without) for U in speeds]
-    C = np.concatenate([b.damping(k) for b in blocks])
-    K = np.concatenate([b.stiffness(k) for b in blocks])
-    return blocks[0], solve_cells(blocks[0].M, C, K)
-
-
-def _growth(params, k: float, U: float, without) -> tuple[float, np.ndarray]:
-    """Largest -Im(omega) less a round-off margin, and the roots."""
-    _, roots = _cells_versus_speed(params, k, np.array([U]), without)
-    omega = roots.omega[0]
-    return float(np.max(-omega.imag) - GROWTH_ROUND_OFF * np.max(np.abs(omega))), omega
-
-
-def _onset(params, k: float, lo: float, hi: float, without, velocity_scale: float) -> WaveOnset:
-    while hi - lo > 1e-9 * hi:
-        mid = 0.5 * (lo + hi)
-        if _growth(params, k, mid, without)[0] > 0:
-            hi = mid
-        else:
-            lo = mid
-    _, omega = _growth(params, k, hi, without)
-    growth = -omega.imag
-    # of roots growing equally fast (a +-Re(omega) pair at k = 0 or pi) report the one with Re(omega) >= 0
-    tied = growth >= growth.max() - 1e-12 * np.abs(omega).max()
-    critical = omega[tied][int(np.argmax(omega[tied].real))]
-    oscillatory = abs(critical.real) > DIVERGENCE_FREQUENCY_FRACTION * np.max(np.abs(omega.real))
-    return WaveOnset(type="flutter" if oscillatory else "divergence", U_mps=float(hi), u=float(hi / velocity_scale),
-                 f_hz=float(critical.real / (2 * math.pi)))
-
-
-def wave_loci(params: TrainParameters, k: float, speeds: ArrayLike, *, k0: float | None = None,
-              without: Iterable[str] | str = ()) -> WaveLoci:
-    """omega versus speed at fixed k, and the onsets of instability.
-
-    A root with Im(omega) < 0 grows in time. An onset is a speed where the
-    largest growth rate crosses zero from below; it is located by bisection
-    to 1e-9 relative and called divergence when the critical root is
-    non-oscillatory (|Re omega| below 5 % of the largest |Re omega|, the
-    case where the backward wave's Re(omega) has reached zero, Part 2 Fig. 8)
-    and flutter otherwise.
-
-    Parameters
-    ----------
-    params : TrainParameters
-        The train (identical cars); its ``U`` is replaced by each speed.
-    k : float
-        Phase change per car in [-pi, pi], rad.
-    speeds : array_like
-        Strictly monotonic train speeds U >= 0, m/s (scanned, and returned,
-        in ascending order).
-    k0 : float, optional
-        Reference stiffness (N/m) of the reported u = U/V0; default k_b.
-        Part 2 uses 1.0e4 N/m for Fig. 8.
-    without : str or iterable of str
-        Term groups to switch off (`trainss.model`).
-
-    Returns
-    -------
-    WaveLoci
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from trainss import preset, wave_loci
-    >>> loci = wave_loci(preset("sakuma2008-table1-air"), 0.1 * np.pi, np.arange(0, 500, 50.0), k0=1e4)
-    >>> [(o.type, round(o.u, 1)) for o in loci.onsets]
-    [('divergence', 108.4)]
-    """
-    check_params(params)
-    if np.ndim(k) != 0:
-        raise InputError(f"k must be one number in [-pi, pi] (rad per car); got an array of shape {np.shape(k)}")
-    k = float(_check_k(k)[0])
-    speeds = speed_scan("speeds", speeds, min_size=1)
-    groups = params.dimensionless(k0)
-    _car_length(params)
-    blocks, roots = _cells_versus_speed(params, k, speeds, without)
-    index = follow(roots.omega, roots.shapes, blocks.M)
-    order, mode, kind = _labels(blocks, roots, index, at_first=True)
-    roots = reorder(roots, index[:, order])
-    margin = GROWTH_ROUND_OFF * np.abs(roots.omega).max(-1)
-    unstable = (-roots.omega.imag).max(-1) - margin > 0
-    starts = np.flatnonzero(~unstable[:-1] & unstable[1:])
-    onsets = tuple(_onset(params, k, speeds[i], speeds[i + 1], without, groups.velocity_scale) for i in starts)
-    return WaveLoci(k=k, speeds=speeds, omega=roots.omega, onsets=onsets, k0=groups.k0,
-                    velocity_scale=groups.velocity_scale, time_scale=groups.time_scale, mode=mode, kind=kind)
-
