@@ -187,7 +187,7 @@ TAKES_KWARGS = {
     "trainss.design.tradeoffs.pareto_front": lambda **extra: trainss.pareto_front(
         trainss.preset("sakuma2008-table2", n_cars=2), [1e5], FORCE_50, ["c_f"], **extra),
     "trainss.statespace.plants": lambda **extra: trainss.plants(result("speed_model"), [10.0, 20.0], **extra),
-    "trainss.parameters.TrainParameters.replace": lambda **extra: trainss.TrainParameters().replace(**extra),
+    "trainss.parameters.train.TrainParameters.replace": lambda **extra: trainss.TrainParameters().replace(**extra),
     "trainss.parameter_sets.preset": lambda **extra: trainss.preset("sakuma2008-table2", **extra),
     "trainss.plots.plot_damper_locus": lambda **extra: plots.plot_damper_locus(result("damper_locus"), **extra),
     "trainss.response.train_transmission.Transmission.plot": lambda **extra: result("transmission").plot(**extra),

@@ -478,7 +478,6 @@ LONG_MODULES_ELSEWHERE = {  # to be split; an entry that is no longer over the l
     "trainss/ride.py": "being changed on another branch",
     "trainss/plots.py": "being changed on another branch",
     # not yet split (the split branch did model first; these follow in its order)
-    "trainss/parameters.py": "not split yet",
     "trainss/harness/reproduce.py": "not split yet",
 }
 

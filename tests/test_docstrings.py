@@ -171,7 +171,7 @@ PUBLIC = public_objects(trainss)
 def test_public_api_is_found():
     # a guard against the walk silently finding nothing: the foundation's main names are there
     names = set(PUBLIC)
-    for expected in ("trainss.parameters.TrainParameters", "trainss.model.assembly.assemble",
+    for expected in ("trainss.parameters.train.TrainParameters", "trainss.model.assembly.assemble",
                      "trainss.parameter_sets.preset", "trainss.harness.reproduce.reproduce",
                      "trainss.harness.reproduce.Reproduction.to_dict"):
         assert expected in names

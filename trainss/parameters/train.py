@@ -1,17 +1,4 @@
-"""Train parameters in SI units, their validation and the dimensionless groups.
-
-`TrainParameters` is a frozen dataclass: the paper's car, a rigid cylinder on
-supports fixed to the track. `BogieTrainParameters` is its subclass for the
-railway vehicle (a car body that yaws and rolls, on two bogie frames with
-secondary and primary suspensions; docs/vehicles.md), so every function that
-takes a train takes either. Per-car quantities (``car_length``, ``k_f``,
-``k_b``, ``c_f``, ``c_b``, and the bogie vehicle's body masses, heights and
-secondary yaw and roll elements) and per-joint quantities (``k_eta``,
-``c_eta``, ``k_theta``, ``c_theta``, and the bogie vehicle's inter-car roll
-elements) are either one number, uniform along the train, or a tuple with one
-value per car (``n_cars`` values) or per joint (``n_cars - 1`` values); each
-class lists them in its ``PER_CAR_FIELDS`` and ``PER_JOINT_FIELDS``.
-"""
+"""The paper's train in SI units (`TrainParameters`): its fields, their ranges and units, their checks."""
 
 from __future__ import annotations
 
@@ -24,17 +11,16 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from ._checks import outside
-from ._limits import MAX_CARS, require_at_most
-from .errors import InputError, InputTypeError
+from .._checks import outside
+from .._limits import MAX_CARS, require_at_most
+from ..errors import InputError, InputTypeError
+from .dimensionless import DimensionlessGroups
 
-__all__ = ["TrainParameters", "BogieTrainParameters", "DimensionlessGroups", "UnknownParameterError",
-           "PER_CAR_FIELDS", "PER_JOINT_FIELDS", "LARGEST_MAGNITUDE", "BOGIE_MODES"]
+__all__ = ["TrainParameters", "UnknownParameterError", "PER_CAR_FIELDS", "PER_JOINT_FIELDS", "LARGEST_MAGNITUDE"]
+
 
 PER_CAR_FIELDS = ("car_length", "k_f", "k_b", "c_f", "c_b")
 PER_JOINT_FIELDS = ("k_eta", "c_eta", "k_theta", "c_theta")
-BOGIE_MODES = ("free", "fixed")
-"""Values of `BogieTrainParameters.bogies`: bogie frames with their own coordinates, or none (held)."""
 
 _INF = math.inf
 LARGEST_MAGNITUDE = 1e30
@@ -171,7 +157,7 @@ class UnknownParameterError(InputTypeError):
     >>> TrainParameters().replace(speed=3.0)
     Traceback (most recent call last):
     ...
-    trainss.parameters.UnknownParameterError: unknown parameter(s) ['speed']; valid fields: n_cars, ...
+    trainss.parameters.train.UnknownParameterError: unknown parameter(s) ['speed']; valid fields: n_cars, ...
     """
 
 
@@ -180,116 +166,6 @@ def _refuse_unknown(cls: type, names) -> None:
     if unknown:
         raise UnknownParameterError(f"unknown parameter(s) {sorted(unknown)}; valid fields: "
                                     f"{', '.join(cls.field_names())}")
-
-
-@dataclass(frozen=True)
-class DimensionlessGroups:
-    """Part 2's dimensionless groups for chosen reference scales.
-
-    Lengths are divided by the radius ``a``, time by ``1/Omega0`` with
-    ``Omega0 = sqrt(k0/(m0 a))`` and velocities by ``V0 = a Omega0``; forces by
-    ``k0 a`` and moments by ``k0 a**2``. Per-car and per-joint groups are
-    arrays (one entry per car or joint).
-
-    Attributes
-    ----------
-    k0 : float
-        Reference stiffness, N/m.
-    m0 : float
-        Reference mass per unit length, kg/m.
-    a : float
-        Car radius, m (the reference length).
-    time_scale : float
-        Omega0 = sqrt(k0 / (m0 a)), 1/s.
-    velocity_scale : float
-        V0 = a Omega0, m/s.
-    l : ndarray
-        Half-length of each car over a, l* / a.
-    mu : float
-        Fluid mass per unit length over m0 (rho_f pi a^2 / m0).
-    chi : float
-        Confinement factor (R*^2 + a^2) / (R*^2 - a^2) (1 in open air).
-    u : float
-        Train speed U / V0.
-    k_f, k_b : ndarray
-        Front and back support springs of each car over k0.
-    c_f, c_b : ndarray
-        Front and back support dampers of each car over sqrt(k0 m0 a).
-    k_eta, c_eta : ndarray
-        Translational coupler spring over k0 and damper over sqrt(k0 m0 a),
-        per joint.
-    k_theta, c_theta : ndarray
-        Rotational coupler spring over k0 a^2 and damper over
-        a^2 sqrt(k0 m0 a), per joint.
-    C_N, C_T : float
-        Normal and tangential friction coefficients (already dimensionless).
-    gamma : float
-        The pressure-gradient group of Part 2 Eq. (1).
-    c : float
-        Still-air friction speed over V0 (`TrainParameters.still_air_velocity`).
-
-    Examples
-    --------
-    >>> from trainss import preset
-    >>> g = preset("sakuma2008-table1-air", U=172.2).dimensionless(k0=1e4)
-    >>> round(g.u, 2), round(float(g.k_b[0]), 1), round(g.chi, 4)
-    (50.0, 35.3, 1.4978)
-    """
-
-    k0: float
-    m0: float
-    a: float
-    time_scale: float  # Omega0, 1/s
-    velocity_scale: float  # V0, m/s
-    l: np.ndarray
-    mu: float
-    chi: float
-    u: float
-    k_f: np.ndarray
-    k_b: np.ndarray
-    c_f: np.ndarray
-    c_b: np.ndarray
-    k_eta: np.ndarray
-    c_eta: np.ndarray
-    k_theta: np.ndarray
-    c_theta: np.ndarray
-    C_N: float
-    C_T: float
-    gamma: float
-    c: float
-
-    def omega(self, omega_si: Any) -> Any:
-        """Dimensionless frequency of an angular frequency in rad/s.
-
-        Parameters
-        ----------
-        omega_si : float or array_like
-            Angular frequency, rad/s.
-
-        Examples
-        --------
-        >>> from trainss import preset
-        >>> g = preset("sakuma2008-table2").dimensionless()
-        >>> round(float(g.omega(g.time_scale)), 12)
-        1.0
-        """
-        return np.asarray(omega_si) / self.time_scale
-
-    def speed(self, u: Any) -> Any:
-        """Speed in m/s of a dimensionless speed ``u``.
-
-        Parameters
-        ----------
-        u : float or array_like
-            Dimensionless speed U / V0.
-
-        Examples
-        --------
-        >>> from trainss import preset
-        >>> round(float(preset("sakuma2008-table2").dimensionless().speed(5.0)), 1)
-        102.3
-        """
-        return np.asarray(u) * self.velocity_scale
 
 
 @dataclass(frozen=True)
@@ -766,204 +642,6 @@ class TrainParameters:
             return 0.0
         k_b = float(self.per_car("k_b")[0])
         return self.c_visc * math.sqrt(k_b * self.radius / self.mass_per_length)
-
-
-_BOGIE_PER_CAR = PER_CAR_FIELDS + ("body_mass", "body_yaw_inertia", "body_roll_inertia", "cg_height",
-                                   "k_yaw_sec", "c_yaw_sec", "k_roll_sec", "c_roll_sec")
-_BOGIE_PER_JOINT = PER_JOINT_FIELDS + ("k_roll_joint", "c_roll_joint")
-
-
-@dataclass(frozen=True)
-class BogieTrainParameters(TrainParameters):
-    """A train of car bodies on bogies, with roll (SI units).
-
-    Each car body has a lateral displacement y, a yaw alpha and a roll phi;
-    it rests on two bogie frames (lateral y_b and yaw psi_b each; with
-    ``jacobs``, N + 1 frames shared by neighbouring bodies) through the
-    secondary suspension, and each frame on two kinematic wheelsets (they
-    follow the track) through the primary suspension. docs/model.md gives
-    every term and docs/vehicles.md the vehicle data; the defaults are the
-    ``hs-bogie`` vehicle in still air (`trainss.preset` ``"hs-bogie"`` puts it
-    in a tunnel at 300 km/h).
-
-    The paper's fields keep their meaning where they still apply, and these
-    change: ``rho_car`` and ``radius`` define the aerodynamic cylinder (the
-    fluid terms, the dimensionless groups), while the body's mass and
-    inertias are the explicit fields below; ``beta`` places the bogie pivots
-    at zeta = -/+ beta l*; ``k_f``, ``k_b`` (N/m) and ``c_f``, ``c_b``
-    (N s/m) are the **secondary lateral** spring and damper of the front and
-    rear bogie of each car (both sides of a bogie together), the springs at
-    ``secondary_height`` and the dampers at ``secondary_damper_height``. A
-    Jacobs bogie carries two body ends: each end attaches with half of its
-    value of every secondary element (k_f/k_b, c_f/c_b and the secondary
-    yaw and roll elements).
-
-    Heights are measured above the rail top; roll phi is positive when the
-    roof moves toward +y (see docs/model.md, Coordinates and signs).
-
-    Parameters
-    ----------
-    body_mass : float or tuple of float
-        Car body mass m_c, kg (per car).
-    body_yaw_inertia : float or tuple of float
-        Body yaw inertia J_cz about its centre of gravity, kg m^2 (per car).
-    body_roll_inertia : float or tuple of float
-        Body roll inertia J_cx about its centre of gravity, kg m^2 (per car).
-    cg_height : float or tuple of float
-        Height h_cg of the body's centre of gravity, m (per car, > 0).
-    floor_height : float
-        Height h_f of the floor accelerometers (the ``floor`` and ``comfort``
-        plant outputs), m.
-    aero_height : float
-        Height h_a of the aerodynamic cylinder's axis, m: every fluid force
-        and the ``forces`` input Fy act there (so Fy also rolls the body by
-        (h_a - h_cg) Fy).
-    secondary_height : float
-        Height h_s of the secondary lateral springs (air springs), m.
-    secondary_damper_height : float
-        Height h_d of the secondary lateral dampers, m.
-    air_spring_height : float
-        Height h_sz of the body's vertical supports (air-spring tops), m: the
-        gravity term -m_c g (h_cg - h_sz) of the roll stiffness.
-    k_yaw_sec, c_yaw_sec : float or tuple of float
-        Secondary yaw stiffness (N m/rad; air-spring shear) and yaw-damper
-        damping (N m s/rad) between body and each bogie frame, per bogie of
-        each car. The yaw dampers are pure dampers (no series stiffness).
-    k_roll_sec, c_roll_sec : float or tuple of float
-        Secondary roll stiffness (N m/rad; air springs and anti-roll bar) and
-        roll damping (N m s/rad), per bogie of each car.
-    bogie_mass : float
-        Mass m_b of a bogie frame, kg.
-    bogie_yaw_inertia : float
-        Yaw inertia J_bz of a bogie frame, kg m^2.
-    k_prim_lat, c_prim_lat : float
-        Primary lateral stiffness (N/m) and damping (N s/m) per wheelset
-        (both axle boxes).
-    k_prim_yaw, c_prim_yaw : float
-        Primary yaw stiffness (N m/rad) and damping (N m s/rad) per wheelset.
-    semi_wheelbase : float
-        Half the distance a between a bogie's two wheelsets, m.
-    coupler_height : float
-        Height h_c of the lateral couplers k_eta, c_eta, m.
-    k_roll_joint, c_roll_joint : float or tuple of float
-        Inter-car roll stiffness (N m/rad) and damping (N m s/rad) on the
-        roll difference of neighbouring bodies, per joint.
-    actuator_height : float
-        Height of the secondary lateral actuators (plant ``actuators``), m.
-    bump_stop_clearance : float
-        Free lateral play of the secondary suspension before the bump stops,
-        m (the limit of the ``secondary`` stroke outputs).
-    gravity : float
-        Gravitational acceleration g, m/s^2 (0 removes the gravity roll term
-        and the g phi of the floor accelerometers).
-    jacobs : bool
-        Articulated train: N bodies on N + 1 bogies, one shared at each joint
-        (at the body ends zeta = -/+ l*); the end bogies stay at -/+ beta l*.
-    bogies : {"free", "fixed"}
-        ``"fixed"`` deletes the bogie coordinates: the secondary suspension
-        then acts against frames held still (the paper's supports), an exact
-        reduction, not stiff springs.
-    roll : bool
-        False deletes the roll coordinates (phi = 0 exactly).
-
-    Other Parameters
-    ----------------
-    n_cars, car_length, radius, rho_car, beta : int or float
-        As in `TrainParameters` (with the meanings above for ``rho_car``,
-        ``radius`` and ``beta``); the default train has 8 cars.
-    k_f, k_b, c_f, c_b : float or tuple of float
-        The secondary lateral springs (N/m) and dampers (N s/m) of each
-        car's front and rear bogie.
-    k_eta, c_eta, k_theta, c_theta : float or tuple of float
-        The couplers, per joint, as in `TrainParameters` (k_eta and c_eta at
-        ``coupler_height``).
-    rho_f, tunnel_radius_ratio, C_N, C_T, C_D, C_b, f_n, f_t, gamma, c_visc, U : float
-        The flow and the speed, as in `TrainParameters`.
-
-    Examples
-    --------
-    >>> from trainss import BogieTrainParameters
-    >>> car = BogieTrainParameters(n_cars=1)
-    >>> car.body_mass, car.cg_height, car.bogies
-    (28000.0, 1.592, 'free')
-    >>> BogieTrainParameters(n_cars=3, roll=False, bogies="fixed").replace(k_f=2.0e5).k_f
-    200000.0
-    """
-
-    PER_CAR_FIELDS: ClassVar[tuple[str, ...]] = _BOGIE_PER_CAR
-    PER_JOINT_FIELDS: ClassVar[tuple[str, ...]] = _BOGIE_PER_JOINT
-    OPTION_FIELDS: ClassVar[dict[str, tuple[Any, ...]]] = {
-        "jacobs": (False, True), "bogies": BOGIE_MODES, "roll": (True, False)}
-
-    # the paper's fields with this vehicle's values (docs/vehicles.md)
-    n_cars: int = 8
-    radius: float = 1.888
-    rho_car: float = 100.0
-    beta: float = 0.7
-    k_f: float | tuple[float, ...] = 4.0e5
-    k_b: float | tuple[float, ...] = 4.0e5
-    c_f: float | tuple[float, ...] = 6.0e4
-    c_b: float | tuple[float, ...] = 6.0e4
-    k_eta: float | tuple[float, ...] = 1.0e5
-    c_theta: float | tuple[float, ...] = 1.44e5
-    # the car body
-    body_mass: float | tuple[float, ...] = 28000.0
-    body_yaw_inertia: float | tuple[float, ...] = 1102730.0
-    body_roll_inertia: float | tuple[float, ...] = 84560.0
-    cg_height: float | tuple[float, ...] = 1.592
-    floor_height: float = 1.30
-    aero_height: float = 2.0
-    # the secondary suspension
-    secondary_height: float = 0.74
-    secondary_damper_height: float = 0.622
-    air_spring_height: float = 0.74
-    k_yaw_sec: float | tuple[float, ...] = 605160.0
-    c_yaw_sec: float | tuple[float, ...] = 1093500.0
-    k_roll_sec: float | tuple[float, ...] = 1605160.0
-    c_roll_sec: float | tuple[float, ...] = 35006.58
-    # bogie frames and the primary suspension
-    bogie_mass: float = 3000.0
-    bogie_yaw_inertia: float = 2600.0
-    k_prim_lat: float = 3.0e7
-    c_prim_lat: float = 2.0e4
-    k_prim_yaw: float = 1.7e8
-    c_prim_yaw: float = 0.0
-    semi_wheelbase: float = 1.25
-    # couplers, actuators, limits
-    coupler_height: float = 1.0
-    k_roll_joint: float | tuple[float, ...] = 0.0
-    c_roll_joint: float | tuple[float, ...] = 0.0
-    actuator_height: float = 0.622
-    bump_stop_clearance: float = 0.04
-    gravity: float = 9.81
-    # the exact reductions
-    jacobs: bool = False
-    bogies: str = "free"
-    roll: bool = True
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        for name in ("jacobs", "roll"):
-            object.__setattr__(self, name, bool(getattr(self, name)))
-
-    @property
-    def car_mass(self) -> float:
-        """Body mass of the first car, kg (the explicit ``body_mass``, not the cylinder's)."""
-        return float(self.per_car("body_mass")[0])
-
-    @property
-    def n_bogies(self) -> int:
-        """Number of bogie frames: 2 N, or N + 1 with Jacobs bogies (0 when ``bogies="fixed"``).
-
-        Examples
-        --------
-        >>> from trainss import BogieTrainParameters
-        >>> BogieTrainParameters(n_cars=4).n_bogies, BogieTrainParameters(n_cars=4, jacobs=True).n_bogies
-        (8, 5)
-        """
-        if self.bogies == "fixed":
-            return 0
-        return self.n_cars + 1 if self.jacobs else 2 * self.n_cars
 
 
 def _toml_value(value: Any) -> str:
