@@ -477,8 +477,6 @@ MAX_MODULE_LINES = 900
 LONG_MODULES_ELSEWHERE = {  # to be split; an entry that is no longer over the limit fails, so the list only shrinks
     "trainss/ride.py": "being changed on another branch",
     "trainss/plots.py": "being changed on another branch",
-    # not yet split (the split branch did model first; these follow in its order)
-    "trainss/harness/reproduce.py": "not split yet",
 }
 
 
