@@ -42,7 +42,8 @@ from .._processes import (exit_with_parent, fresh_context, single_threaded_child
                           terminate_workers, worker_deaths)
 from ..errors import InputError
 from .report import KINDS, PAPER_NOTES, VERDICTS, Check, run_analysis
-from ._report_pages import NOTES_PATH, html_page, markdown_page, verdict_counts  # NOTES_PATH: still importable here
+from ._report_pages import (NOTES_PATH, UNEXPLAINED, html_page, markdown_page,  # the constants: still importable here
+                            verdict_counts)
 
 __all__ = ["Analysis", "AnalysisRun", "Reproduction", "find_analyses", "reproduce", "KNOWN_LIMITS", "AGREEMENTS"]
 
