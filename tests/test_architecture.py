@@ -470,3 +470,28 @@ def test_the_public_api_is_curated():
     tree = ast.parse(MODULES["trainss.__init__"])
     assert not [node.lineno for node in ast.walk(tree)
                 if isinstance(node, ast.ImportFrom) and any(alias.name == "*" for alias in node.names)]
+
+
+# ---- no module over 900 lines ------------------------------------------------------------------------
+MAX_MODULE_LINES = 900
+LONG_MODULES_ELSEWHERE = {  # to be split; an entry that is no longer over the limit fails, so the list only shrinks
+    "trainss/ride.py": "being changed on another branch",
+    "trainss/plots.py": "being changed on another branch",
+}
+
+
+def test_no_module_is_over_900_lines():
+    lines = {path.relative_to(PACKAGE.parent).as_posix(): len(path.read_text().splitlines())
+             for path in sorted(PACKAGE.rglob("*.py"))}
+    long = {path for path, count in lines.items() if count > MAX_MODULE_LINES}
+    assert long - set(LONG_MODULES_ELSEWHERE) == set(), f"modules over {MAX_MODULE_LINES} lines: split them"
+    assert set(LONG_MODULES_ELSEWHERE) - long == set(), "no longer over the limit: take these entries off the list"
+
+
+def test_every_subpackage_is_installed():
+    # pyproject.toml lists the packages one by one: a module turned into a package must join the list
+    import tomllib
+
+    listed = set(tomllib.loads((PACKAGE.parent / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    found = {".".join(("trainss",) + path.parent.relative_to(PACKAGE).parts) for path in PACKAGE.rglob("__init__.py")}
+    assert found == listed
