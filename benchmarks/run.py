@@ -24,6 +24,9 @@ Rows:
 - the ride response of the 16-car bogie train under buffeting and the track at 100
   speeds (`trainss.ride_response`) against a dense solve per frequency
   (benchmarks/bench_ride.py);
+- `onsets` of the 16-car bogie train `hs-bogie` over 0:400:4 and its steady
+  state for N = 100, 200, 1000 (and 10000) cars at 200 force speeds with the
+  growth exponent in N (benchmarks/bench_bogie.py);
 - a 1000-car, 1e4-step time response (`trainss.solvers.integrate`) and
   `control.forced_response` on a 200-car train;
 - peak memory (tracemalloc: Python and numpy allocations of this process) of
@@ -182,10 +185,32 @@ def _ride_rows(n_speeds: int = 100) -> list[str]:
                  f"{bench_ride.GOAL_S:g} s; one speed with EN 12299's a_YP95: {r['en12299_one_speed_s']:.1f} s")]
 
 
+def _bogie_rows(with_10000: bool) -> list[str]:
+    import bench_bogie
+
+    r = bench_bogie.measure_onsets()
+    rows = [_row(f"onsets, {r['n_cars']}-car hs-bogie ({r['states']} states), 0:400:4 (`trainss.onsets`, "
+                 f"{r['onsets']} onsets)", r["ours_s"], None,
+                 "eigvals at every speed + bisection of every rise (the replaced path)", r["baseline_s"],
+                 f"largest difference {r['difference']:.0e} m/s; goal < {bench_bogie.ONSETS_GOAL_S:g} s")]
+    s = bench_bogie.measure_steady_state((100, 200, 1000, 10000) if with_10000 else (100, 200, 1000))
+    for row in s["rows"]:
+        note = row["dense_note"]
+        if row["dense_difference"] is not None:
+            note = f"{note}; max rel. difference {row['dense_difference']:.0e}".lstrip("; ")
+        rows.append(_row(f"steady state, hs-bogie N = {row['n_cars']}, {row['n_speeds']} speeds "
+                         "(`trainss.steady_state`, banded)", row["ours_s"], row["ours_peak_bytes"],
+                         "dense `numpy.linalg.solve` of the 7N x 7N dynamic stiffness per speed", row["dense_s"],
+                         note))
+    rows[-1] = rows[-1][:-2] + (f"; growth exponent in N {s['exponent']:.2f} "
+                                f"(goal <= {bench_bogie.EXPONENT_GOAL}) |")
+    return rows
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true",
-                        help="skip N = 10000, the 1000-car onset and the stability maps")
+                        help="skip N = 10000 (paper car and bogie), the 1000-car onset and the stability maps")
     parser.add_argument("--speeds", type=int, default=1000, help="force speeds per steady-state row")
     args = parser.parse_args()
     started = time.perf_counter()
@@ -223,6 +248,7 @@ def main() -> None:
         lines += _critical_map_rows()
     lines += _buffeting_rows()
     lines += _ride_rows()
+    lines += _bogie_rows(with_10000=not args.quick)
     resp = long_trains.time_response_row()
     task = (f"time response, N = {resp['n_cars']}, {resp['steps']} steps of {resp['dt'] * 1e3:.3f} ms "
             "(`solvers.integrate`)")

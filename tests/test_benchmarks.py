@@ -107,3 +107,15 @@ def test_bench_long_onsets_threads_compares_the_same_run():
     r = _load("bench_long_onsets").measure_threads(n_cars=2, repeats=1)
     assert r["same_onsets"] and len(r["default_s"]) == len(r["single_s"]) == 1
     assert all(t > 0 for t in r["default_s"] + r["single_s"])
+
+
+def test_bench_bogie_baselines_give_the_same_onsets_and_responses():
+    """The bogie train's onsets equal the replaced path's; its banded steady state equals a dense solve."""
+    bench = _load("bench_bogie")
+    r = bench.measure_onsets(n_cars=3)
+    assert r["onsets"] == r["baseline_onsets"] > 0
+    assert r["difference"] < 1e-4          # the baseline bisects to 1e-7 relative of ~300 m/s
+    route = bench.banded_route(10)        # 70 coordinates: above DENSE_MAX_DOF, band 9 + 9 + 1 <= 35
+    assert route["banded"] and route["lower"] == route["upper"] == 9
+    row = bench.steady_state_row(10, n_speeds=20)
+    assert row["dense_difference"] < 1e-10
