@@ -44,6 +44,7 @@ from .comfort import (SPERLING_METHODS, SPERLING_RESOLUTION_HZ, en12299_comfort_
 from .errors import InputError, InputTypeError
 from .model import coordinate_layout, speed_model
 from .parameters import TrainParameters
+from .plots import plot_ride_response
 from .statespace import FLOOR_POINTS, input_names, output_names, plant
 
 __all__ = ["RandomSource", "BuffetingSource", "RideStatistics", "RideResponse", "ride_response", "COMBINED",
@@ -857,8 +858,6 @@ class RideResponse:
         >>> [line.get_label() for line in r.plot().lines[0, 0]]
         ['combined', 'buffeting (frozen, C_E = 0.06)']
         """
-        from .plots import plot_ride_response
-
         return plot_ride_response(self, kind, ax=ax, quantity=quantity, car=car, position=position,
                                   speed_index=speed_index)
 
