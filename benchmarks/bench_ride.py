@@ -23,7 +23,7 @@ import time
 
 import numpy as np
 
-from trainss import BuffetingForce, TrackIrregularity, plant, preset, ride_response, weighted_rms_from_psd
+from trainss import BuffetingForce, TrackIrregularity, preset, ride_response, weighted_rms_from_psd
 from trainss.model import speed_model
 from trainss.statespace import output_names, plant
 from trainss._threads import one_blas_thread
