@@ -31,7 +31,6 @@ from typing import Any
 import control
 import numpy as np
 import scipy.fft
-import scipy.integrate
 import scipy.signal
 import scipy.special
 import scipy.stats
@@ -39,13 +38,14 @@ import scipy.stats
 from .errors import InputError, InputTypeError
 from ._threads import one_blas_thread
 from ._checks import (equally_spaced_times, finite_values, float_array, increasing_grid, nonnegative_values,
-                      one_of, real_scalar)
+                      one_of, real_points, real_scalar)
+from ._integrals import integrate
 
 __all__ = ["WD_PARAMETERS", "frequency_weighting", "wd_weighting", "weighting_gain", "weighting_response",
            "WEIGHTING_METHODS", "apply_weighting", "weighted_rms_from_psd", "weighted_rms_from_signal",
            "LateralComfort", "en12299_lateral_comfort", "EN12299_WINDOW_S", "SpectralLateralComfort",
            "en12299_lateral_comfort_from_psd", "sperling_lateral_factor", "sperling_wz", "sperling_wz_sinusoid",
-           "SPERLING_WZ_CONSTANT", "SPERLING_METHODS", "SPERLING_RESOLUTION_HZ", "EN12299_COMFORT_SCALE",
+           "SPERLING_WZ_CONSTANT", "SPERLING_METHODS", "SPERLING_RESOLUTION_HZ", "SPERLING_MAX_LINES", "EN12299_COMFORT_SCALE",
            "SPERLING_COMFORT_SCALE", "en12299_comfort_class", "sperling_comfort_class"]
 
 _BUTTERWORTH_Q = 1 / math.sqrt(2)
@@ -66,6 +66,9 @@ SPERLING_METHODS = ("classic", "spectral")
 SPERLING_RESOLUTION_HZ = 0.2
 """Line spacing (Hz) of the classic Sperling method: 1 / 5 s, the analysis length of GB/T 5599-2019
 (and of UIC 513's windows)."""
+
+SPERLING_MAX_LINES = 10**6
+"""Most lines of the classic Sperling method (`sperling_wz`): up to 200 kHz at 0.2 Hz."""
 
 EN12299_WINDOW_S = 5.0
 """EN 12299's RMS window for the mean comfort index, s."""
@@ -386,21 +389,27 @@ def apply_weighting(signal: Any, timepts: Any, weighting: control.LTI | None = N
     return weighted
 
 
-def _integrate_weighted(f_hz: Any, psd: Any, gain_squared) -> np.ndarray:
-    """int gain_squared(f) psd(f) df by Simpson's rule on the (non-uniform) grid."""
+def _integrate_weighted(f_hz: Any, psd: Any, gain_squared, breaks_hz: Any) -> np.ndarray:
+    """int gain_squared(f) psd(f) df on the (non-uniform) grid by `trainss._integrals.integrate`
+    (weights >= 0: Simpson's rule on near-even pairs of steps that span no break, trapezoids elsewhere)."""
     f = increasing_grid("f_hz", f_hz, low=0.0, unit="Hz", min_size=2)
     psd = nonnegative_values("psd", psd, unit="(m/s^2)^2/Hz")
     if psd.shape[-1:] != f.shape:
         raise InputError(f"psd has shape {psd.shape}; expected (..., {f.size}) like f_hz")
-    return np.maximum(scipy.integrate.simpson(gain_squared(f) * psd, x=f, axis=-1), 0.0)
+    breaks = () if breaks_hz is None else real_points("breaks_hz", breaks_hz, low=0.0, unit="Hz", min_size=0)
+    return integrate(gain_squared(f) * psd, f, breaks)
 
 
-def weighted_rms_from_psd(f_hz: Any, psd: Any, weighting: control.LTI | None = None) -> np.ndarray:
+def weighted_rms_from_psd(f_hz: Any, psd: Any, weighting: control.LTI | None = None, *,
+                          breaks_hz: Any = None) -> np.ndarray:
     """Weighted RMS a_w = sqrt(int |W|^2 G df) from a one-sided PSD.
 
-    The integral is Simpson's rule on the given (possibly non-uniform)
-    grid, so the grid must resolve every peak of G (`trainss.buffeting`
-    builds such grids).
+    The integral is Simpson's rule on each pair of near-equal steps of the
+    given (possibly non-uniform) grid and the trapezoidal rule on the other
+    steps, so that every weight is >= 0 (Simpson's rule on very uneven steps
+    is not); the grid must resolve every peak of G (`trainss.buffeting`
+    builds such grids). Where G has a kink or a step (a tabulated
+    spectrum's knots, ``breaks_hz``) no Simpson pair spans it.
 
     Parameters
     ----------
@@ -411,6 +420,8 @@ def weighted_rms_from_psd(f_hz: Any, psd: Any, weighting: control.LTI | None = N
         int_0^inf G df is the variance.
     weighting : control.LTI, optional
         Continuous SISO weighting (default `wd_weighting`).
+    breaks_hz : array_like, optional
+        Frequencies where G may have a kink or a step, Hz (>= 0).
 
     Returns
     -------
@@ -425,9 +436,12 @@ def weighted_rms_from_psd(f_hz: Any, psd: Any, weighting: control.LTI | None = N
     >>> psd = np.full_like(f, 0.5)          # 1 (m/s^2)^2 between 1 and 3 Hz
     >>> round(float(weighted_rms_from_psd(f, psd)), 3)
     0.882
+    >>> f, step = [0.5, 1.0, 1.000001, 3.0], [0.0, 0.0, 0.5, 0.5]   # 0.5 (m/s^2)^2/Hz from 1 Hz: uneven steps
+    >>> round(float(weighted_rms_from_psd(f, step, control.tf(1, 1))), 6)
+    1.0
     """
     system = _siso(weighting)
-    return np.sqrt(_integrate_weighted(f_hz, psd, lambda f: weighting_gain(f, system) ** 2))
+    return np.sqrt(_integrate_weighted(f_hz, psd, lambda f: weighting_gain(f, system) ** 2, breaks_hz))
 
 
 def weighted_rms_from_signal(signal: Any, timepts: Any, weighting: control.LTI | None = None,
@@ -964,7 +978,7 @@ def _piecewise_linear_integrals(f: np.ndarray, psd: np.ndarray, edges: np.ndarra
 
 
 def sperling_wz(f_hz: Any, psd: Any, method: str = "classic", *,
-                resolution_hz: float | None = None) -> np.ndarray:
+                resolution_hz: float | None = None, breaks_hz: Any = None) -> np.ndarray:
     """Sperling's Wz for lateral motion from an acceleration PSD.
 
     ``method="classic"`` (default) is Sperling's own combination of a
@@ -983,7 +997,7 @@ def sperling_wz(f_hz: Any, psd: Any, method: str = "classic", *,
     with B(f)^2 = (F(f) / f)^(2/3) and C = 0.896 2^0.15 100^0.3 for G in
     (m/s^2)^2/Hz: a sinusoid gives the classic formula exactly, and it
     converges as the grid is refined; several sinusoids add their powers
-    (Simpson's rule).
+    (the rule of `weighted_rms_from_psd`, with its ``breaks_hz``).
 
     Parameters
     ----------
@@ -995,6 +1009,10 @@ def sperling_wz(f_hz: Any, psd: Any, method: str = "classic", *,
         Per-line tenth-power sum, or the spectral form.
     resolution_hz : float, optional
         Line spacing of the classic method, Hz (> 0; default 0.2).
+    breaks_hz : array_like, optional
+        Frequencies where G may have a kink or a step, Hz (the spectral
+        form's integral spans none with a parabola; the classic method takes
+        G linear between its points and needs none).
 
     Returns
     -------
@@ -1026,13 +1044,15 @@ def sperling_wz(f_hz: Any, psd: Any, method: str = "classic", *,
             safe = np.where(x > 0, x, 1.0)
             return np.where(x > 0, (sperling_lateral_factor(x) / safe) ** (2.0 / 3.0), 0.0)
 
-        return constant * _integrate_weighted(f, psd, weight) ** 0.15
+        return constant * _integrate_weighted(f, psd, weight, breaks_hz) ** 0.15
+    if breaks_hz is not None:
+        real_points("breaks_hz", breaks_hz, low=0.0, unit="Hz", min_size=0)
     step = SPERLING_RESOLUTION_HZ if resolution_hz is None else real_scalar(
         "resolution_hz", resolution_hz, low=0.0, low_open=True, unit="Hz")
     n_lines = int(math.ceil(f[-1] / step + 0.5))
-    if n_lines > 10**6:
+    if n_lines > SPERLING_MAX_LINES:
         raise InputError(f"resolution_hz = {step!r} Hz splits 0-{f[-1]:g} Hz into {n_lines} lines; allowed at most "
-                         "1e6 (a coarser resolution)")
+                         f"{SPERLING_MAX_LINES:.0e} (a coarser resolution)")
     power, moment = _piecewise_linear_integrals(f, psd, (np.arange(n_lines + 1) + 0.5) * step)
     band, first = np.maximum(np.diff(power, axis=-1), 0.0), np.diff(moment, axis=-1)
     filled = band > 0

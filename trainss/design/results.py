@@ -524,7 +524,8 @@ def _simulated_comfort(train: TrainParameters, problem: DamperProblem, car: int,
     (`trainss.TrackIrregularity.realisation`) through `control.forced_response`.
     """
     if not isinstance(train, BogieTrainParameters):
-        sim = simulate_buffeting(train, problem.force, np.arange(0.0, _COMFORT_RECORD_S, 0.01), seed=seed)
+        dt = min(0.01, 1 / (4 * problem.force.band_hz(train)[1]))      # Nyquist twice the band's top
+        sim = simulate_buffeting(train, problem.force, np.arange(0.0, _COMFORT_RECORD_S, dt), seed=seed)
         return sim.a_wd_rms()[car], _COMFORT_RECORD_S
     sources = comfort_sources(train, problem.force, problem.track)
     # the track's alignment reaches U / (1 m) (83 Hz at 300 km/h): a 2 ms step resolves it
