@@ -73,7 +73,9 @@ REFERENCE_DAMPING = 7.66e4
 
 
 def dampers_of(params: TrainParameters) -> tuple[str, ...]:
-    """The dampers of ``params`` that can be design variables (and the default ones).
+    """The dampers of ``params`` that can be design variables.
+
+    They are also `damper_problem`'s default ``variables``.
 
     Parameters
     ----------
