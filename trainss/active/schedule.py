@@ -1,0 +1,438 @@
+"""The controller scheduled on the speed: the designs at the schedule speeds and the interpolation rule.
+
+`Schedule` is public (`ActiveDesign.schedule`): its speeds, the gains or
+controllers at each, the rule between them, the controller and the plant at
+any speed of the designed range (outside it an `InputError`, unless the hold
+of the end's design is asked for), and the closed loop. The rules:
+
+- ``"linear"`` (LQG, continuous): the gains K, L linear in U between the
+  schedule speeds (below the lowest positive speed, those of it); the
+  observer carries the exact design model A(U), so the controller is an
+  observer-based controller scheduled on U;
+- ``"linear"`` (LQG, sampled): the controller's matrices linear in U between
+  the schedule speeds, each built from the sampled model there (a look-up
+  table, as a controller on board holds it); the states are the same
+  physical estimate at every speed, so switching is bumpless;
+- ``"nearest"`` (H-infinity): the controller of the nearest schedule speed;
+- ``"constant"`` (fixed structure): one controller for the whole range.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any, Iterable
+
+import control
+import numpy as np
+import scipy.linalg
+
+from ..errors import InputError
+from .._checks import real_scalar
+from ..model import SpeedModel
+from .design_model import DesignModel, design_model, sampled_model
+from .disturbance import Disturbance
+from .hinf import GeneralizedPlant, hinf_norm, hinf_synthesis
+from .layout import DESIGN_SCALE, Layout, Weights
+from .loops import Hardware, LoopPlant, PlantPolynomial, discretise, loop_plant
+from .lqg import lqg_gains, noise_intensity, observer_controller, require_reachable, sampled_lqg_gains
+
+__all__ = ["Schedule", "Setting", "setting", "plant_builder", "close", "RULES"]
+
+RULES = {"lqg": "linear", "hinf": "nearest", "skyhook": "constant"}
+
+
+@dataclass(frozen=True, eq=False)
+class Setting:
+    """Everything a schedule's designs depend on (not public: `Schedule` holds it)."""
+
+    method: str
+    family: SpeedModel
+    layout: Layout
+    weights: Weights
+    hardware: Hardware
+    disturbance: Disturbance
+    lowest: float  # the lowest positive design speed: below it the design model's disturbance is held
+    design_plant: PlantPolynomial  # scaled units, the design's outputs
+    loop_plant_polynomial: PlantPolynomial  # SI, the loop: the comfort cars' floor accelerations and the strokes
+    analysis_plant: PlantPolynomial  # SI, with the comfort cars' W_d-weighted floor accelerations (statistics)
+    fixed: tuple | None = None  # a fixed-structure controller (scaled units), for the "constant" rule
+
+    def design_model(self, U: float) -> DesignModel:
+        return design_model(self.design_plant(U), self.disturbance, U, self.lowest, self.layout, self.weights)
+
+
+def plant_builder(family: SpeedModel, layout: Layout, hardware: Hardware, *, weighted: bool = False, scale=None,
+                  delay_s: float = 0.0, every_car: bool = False):
+    """U -> the train with its hardware: performance the comfort cars' (or every car's) floor
+    accelerations (W_d-weighted when ``weighted``), then the actuated (or every car's) strokes."""
+    cars = layout.output_cars(weighted)
+    chosen = list(range(1, layout.n_cars + 1)) if every_car else list(layout.comfort)
+    if every_car:
+        cars["strokes"] = chosen
+        if weighted:
+            cars["comfort"] = chosen
+        else:
+            cars["floor"] = sorted(set(cars["floor"]) | set(chosen))
+    strokes = [f"d_{e}[{j}]" for j in chosen for e in ("front", "rear")] if every_car else layout.strokes
+    performance = layout.accelerations(weighted, cars=chosen) + strokes
+    groups = tuple(g for g in ("strokes", "supports", "floor", "comfort") if g in cars)
+
+    def build(U: float) -> LoopPlant:
+        train = family.plant(U, groups, inputs=("forces", "actuators"), actuators=layout.actuators,
+                             output_cars=cars, scale=scale)
+        return loop_plant(train, layout.forces, layout.actuator_names, performance, layout.measurements,
+                          hardware, delay_s)
+
+    return build
+
+
+def setting(method: str, family: SpeedModel, layout: Layout, weights: Weights, hardware: Hardware,
+            disturbance: Disturbance, lowest: float, span: float) -> Setting:
+    """The setting of a design over speeds up to about ``span`` (the plant polynomial's nodes)."""
+    # a continuous loop takes the delay as its Pade approximant; a sampled LQG design takes it exactly, and a
+    # sampled H-infinity design (continuous synthesis) adds the hold's half-period to it
+    sampled, delay = hardware.sampled, hardware.delay_s
+    design_delay = (delay + 0.5 * hardware.dt if method == "hinf" else 0.0) if sampled else delay
+    design = PlantPolynomial.from_builder(plant_builder(family, layout, hardware, weighted=method == "hinf",
+                                                        scale=DESIGN_SCALE, delay_s=design_delay), span)
+    loop, analysis = (PlantPolynomial.from_builder(plant_builder(family, layout, hardware, weighted=weighted,
+                                                                 delay_s=0.0 if sampled else delay), span)
+                      for weighted in (False, True))
+    return Setting(method=method, family=family, layout=layout, weights=weights, hardware=hardware,
+                   disturbance=disturbance, lowest=lowest, design_plant=design, loop_plant_polynomial=loop,
+                   analysis_plant=analysis)
+
+
+def _generalized(model: DesignModel, layout: Layout, sigma: float) -> GeneralizedPlant:
+    n, n_y = model.A.shape[0], model.C_m.shape[0]
+    return GeneralizedPlant(A=model.A + sigma * np.eye(n), B1=np.hstack([model.G, np.zeros((n, n_y))]),
+                            B2=model.B_u, C1=model.C_z, C2=model.C_m, D12=model.D_z,
+                            D21=np.hstack([np.zeros((n_y, model.G.shape[1])), np.diag(np.sqrt(noise_intensity(layout)))]),
+                            D22=model.D_m)
+
+
+def _designed(s: Setting, U: float):
+    """The design at one schedule speed, scaled units: (K, L) for LQG, (A_k, B_k, C_k, D_k, info) for H-inf."""
+    model = s.design_model(U)
+    require_reachable(model, s.layout, s.weights.sigma, U)
+    try:
+        if s.method == "lqg" and s.hardware.sampled:
+            return sampled_lqg_gains(sampled_model(model, s.hardware.dt, s.hardware.delay_s), s.layout, s.weights)
+        K, L = lqg_gains(model, s.layout, s.weights)
+        if s.method == "lqg":
+            return K, L
+        generalized = _generalized(model, s.layout, s.weights.sigma)
+        # the LQG loop (stabilizing for the shifted plant too) gives a gamma known to be reachable
+        A_k, B_k, C_k, _ = observer_controller(model.A, model.B_u, model.C_m, model.D_m, K, L)
+        start = hinf_norm(*generalized.closed_loop((A_k + s.weights.sigma * np.eye(A_k.shape[0]), B_k, C_k)))[0]
+        solution = hinf_synthesis(generalized, 1.01 * start, f"at U = {U:g} m/s")
+    except InputError:
+        raise
+    except (np.linalg.LinAlgError, ValueError, control.ControlArgument) as exc:  # ill-conditioned Riccati equations
+        magnitudes = np.abs(model.A[model.A != 0])
+        raise InputError(f"params: the design's Riccati equations at U = {U:g} m/s have no accurate solution for "
+                         f"this train and these weights (scipy: {str(exc).split(';')[0]}); the entries of its state "
+                         f"matrix span {magnitudes.max() / magnitudes.min():.1e} in magnitude") from None
+    A_k = solution.A_k - s.weights.sigma * np.eye(solution.A_k.shape[0])
+    controller = (A_k, solution.B_k, solution.C_k, np.zeros((solution.C_k.shape[0], solution.B_k.shape[1])))
+    if s.hardware.sampled:
+        A_d, B_d = _zoh_controller(controller, s.hardware.dt)
+        controller = (A_d, B_d) + controller[2:]
+    info = {"gamma_optimal": solution.gamma_opt, "gamma": solution.gamma, "achieved_norm": solution.achieved,
+            "lqg_norm": start, "bracket": solution.bracket, "riccati_tests": solution.steps}
+    return controller + (info,)
+
+
+def _zoh_controller(controller, dt: float):
+    A_k, B_k = controller[:2]
+    n, m = A_k.shape[0], B_k.shape[1]
+    block = np.zeros((n + m, n + m))
+    block[:n, :n], block[:n, n:] = A_k * dt, B_k * dt
+    E = scipy.linalg.expm(block)
+    return E[:n, :n], E[:n, n:]
+
+
+def _interpolate(speeds: np.ndarray, values: list, U: float):
+    """Linear interpolation of the values at ``speeds``; the ends' values beyond them."""
+    if U <= speeds[0]:
+        return values[0]
+    if U >= speeds[-1]:
+        return values[-1]
+    i = int(np.searchsorted(speeds, U)) - 1
+    t = (U - speeds[i]) / (speeds[i + 1] - speeds[i])
+    if isinstance(values[0], tuple):
+        return tuple((1 - t) * a + t * b for a, b in zip(values[i], values[i + 1]))
+    return (1 - t) * values[i] + t * values[i + 1]
+
+
+@dataclass(frozen=True, eq=False)
+class Schedule:
+    """The controller of an active suspension, scheduled on the speed.
+
+    Attributes
+    ----------
+    method : str
+        ``"lqg"``, ``"hinf"`` or ``"skyhook"``.
+    rule : str
+        ``"linear"``, ``"nearest"`` or ``"constant"`` (module docstring).
+    speeds_mps : ndarray
+        The schedule speeds, m/s: where the controller was designed (and,
+        for a sampled LQG, where its matrices are tabulated).
+    range_mps : tuple of float
+        The designed range of speeds, m/s.
+    dt : float or None
+        Sample period of a discrete-time controller, s.
+    measurements, commands : list of str
+        The controller's inputs (SI: m, m/s, m/s^2) and outputs (N).
+
+    Examples
+    --------
+    >>> from trainss import design_active, preset
+    >>> d = design_active(preset("sakuma2008-table2", n_cars=1), speeds=[50, 100], critical_scan_max=200.0)
+    >>> d.schedule.rule, d.schedule.range_mps
+    ('linear', (50.0, 100.0))
+    """
+
+    setting: Setting
+    speeds_mps: np.ndarray
+    designs: tuple
+    range_mps: tuple[float, float]
+    tabulated: tuple = ()  # sampled LQG: the controller matrices at each schedule speed (scaled units)
+
+    @property
+    def method(self) -> str:
+        return self.setting.method
+
+    @property
+    def rule(self) -> str:
+        return RULES[self.method]
+
+    @property
+    def dt(self) -> float | None:
+        return self.setting.hardware.dt
+
+    @property
+    def measurements(self) -> list[str]:
+        return self.setting.layout.measurements
+
+    @property
+    def commands(self) -> list[str]:
+        return self.setting.layout.actuator_names
+
+    @classmethod
+    def designed(cls, s: Setting, speeds: Iterable[float], range_mps: tuple[float, float]) -> "Schedule":
+        """A schedule designed at ``speeds`` (positive) for the range ``range_mps``."""
+        empty = cls(setting=s, speeds_mps=np.zeros(0), designs=(), range_mps=range_mps)
+        return empty.extended(speeds)
+
+    def extended(self, speeds: Iterable[float]) -> "Schedule":
+        """The schedule with designs at further speeds."""
+        if self.method == "skyhook":
+            return self
+        new = [float(U) for U in np.unique(np.asarray(list(speeds), dtype=float)) if U not in self.speeds_mps]
+        merged = dict(zip(self.speeds_mps.tolist(), self.designs))
+        merged.update({U: _designed(self.setting, U) for U in new})
+        order = sorted(merged)
+        out = dataclasses.replace(self, speeds_mps=np.array(order), designs=tuple(merged[U] for U in order))
+        if self.method == "lqg" and self.setting.hardware.sampled:
+            out = dataclasses.replace(out, tabulated=tuple(out._sampled_lqg(U) for U in out.table_speeds()))
+        return out
+
+    def table_speeds(self) -> np.ndarray:
+        """Where a sampled LQG's matrices are tabulated: the schedule speeds and the range's start."""
+        return np.unique(np.concatenate([[self.range_mps[0]], self.speeds_mps]))
+
+    def _sampled_lqg(self, U: float):
+        K, L = _interpolate(self.speeds_mps, list(self.designs), U)
+        plant = sampled_model(self.setting.design_model(U), self.dt, self.setting.hardware.delay_s).plant
+        return observer_controller(plant.Phi, plant.Gamma, plant.C, plant.D, K, L)
+
+    def uses(self, speeds: np.ndarray, designs: np.ndarray) -> np.ndarray:
+        """Which of ``speeds`` have a controller made from any of the schedule speeds ``designs``."""
+        grid = self.speeds_mps
+        if self.rule == "constant":
+            return np.zeros(speeds.size, dtype=bool)
+        if self.rule == "nearest":
+            nearest = grid[np.argmin(np.abs(speeds[:, None] - grid[None, :]), axis=1)]
+            return np.isin(nearest, designs)
+        grid = self.table_speeds() if self.tabulated else grid
+        upper = np.clip(np.searchsorted(grid, speeds), 0, grid.size - 1)
+        lower = np.clip(upper - 1, 0, grid.size - 1)
+        return np.isin(grid[upper], designs) | np.isin(grid[lower], designs)
+
+    # ---- the controller ------------------------------------------------------------------------
+    def _check(self, U: Any, hold: bool) -> float:
+        if hold:
+            return real_scalar("U", U, low=0.0, high=1e30, unit="m/s")
+        lo, hi = self.range_mps
+        return real_scalar("U", U, low=lo, high=hi, unit="m/s")
+
+    def scaled_controller(self, U: float) -> tuple:
+        """(A_k, B_k, C_k, D_k) at U in the design's units (U already checked; the ends held beyond)."""
+        if self.rule == "constant":
+            return self.setting.fixed
+        if self.rule == "nearest":
+            return self.designs[int(np.argmin(np.abs(self.speeds_mps - U)))][:4]
+        if self.tabulated:
+            return _interpolate(self.table_speeds(), list(self.tabulated), U)
+        K, L = _interpolate(self.speeds_mps, list(self.designs), U)
+        model = self.setting.design_model(U)
+        return observer_controller(model.A, model.B_u, model.C_m, model.D_m, K, L)
+
+    def controller_matrices(self, U: float, hold: bool = False) -> tuple:
+        """(A_k, B_k, C_k, D_k) at U in SI: inputs m, m/s, m/s^2; outputs N."""
+        A_k, B_k, C_k, D_k = self.scaled_controller(self._check(U, hold))
+        # measurements m (m/s, m/s^2) -> mm; commands kN -> N
+        return (A_k, B_k / DESIGN_SCALE.length, DESIGN_SCALE.force * C_k,
+                DESIGN_SCALE.force / DESIGN_SCALE.length * D_k)
+
+    def controller(self, U: float, hold: bool = False) -> control.StateSpace:
+        """The controller at speed U, SI units.
+
+        Parameters
+        ----------
+        U : float
+            Train speed, m/s, within ``range_mps``.
+        hold : bool
+            Beyond the range, hold the design of its nearer end instead of
+            refusing (as the critical-speed scan does).
+
+        Returns
+        -------
+        control.StateSpace
+            Inputs ``measurements``, outputs ``commands``; discrete time
+            (``dt``) for a sampled design.
+
+        Examples
+        --------
+        >>> from trainss import design_active, preset
+        >>> d = design_active(preset("sakuma2008-table2", n_cars=1), speeds=[50, 100], critical_scan_max=200.0)
+        >>> d.schedule.controller(75.0).output_labels
+        ['u_front[1]', 'u_rear[1]']
+        """
+        A_k, B_k, C_k, D_k = self.controller_matrices(U, hold)
+        return control.ss(A_k, B_k, C_k, D_k, *(() if self.dt is None else (self.dt,)),
+                          inputs=self.measurements, outputs=self.commands,
+                          states=[f"xk[{i}]" for i in range(A_k.shape[0])], name="controller",
+                          params={"U": float(U), "method": self.method})
+
+    def controllers(self) -> list[control.StateSpace]:
+        """The controller at every schedule speed.
+
+        Returns
+        -------
+        list of control.StateSpace
+
+        Examples
+        --------
+        >>> from trainss import design_active, preset
+        >>> d = design_active(preset("sakuma2008-table2", n_cars=1), speeds=[50, 100], critical_scan_max=200.0)
+        >>> len(d.schedule.controllers()) == d.schedule.speeds_mps.size
+        True
+        """
+        return [self.controller(float(U)) for U in self.speeds_mps]
+
+    def gains(self) -> dict:
+        """The LQG gains at the schedule speeds, SI at the ports: u = -K x_hat, x_hat' = ... + L y.
+
+        Returns
+        -------
+        dict
+            ``speeds_mps`` (n,), ``K`` (n, commands, states) in N per state
+            unit and ``L`` (n, states, measurements) per SI measurement unit;
+            the states are the design model's (mm, mrad, kN: the train's,
+            the hardware's, then the disturbance filters'). Empty for other
+            methods (see `controllers`).
+
+        Examples
+        --------
+        >>> from trainss import design_active, preset
+        >>> d = design_active(preset("sakuma2008-table2", n_cars=1), speeds=[50, 100], critical_scan_max=200.0)
+        >>> d.schedule.gains()["K"].shape[:2]
+        (2, 2)
+        """
+        if self.method != "lqg":
+            return {}
+        return {"speeds_mps": self.speeds_mps.copy(),
+                "K": np.stack([DESIGN_SCALE.force * K for K, _ in self.designs]),
+                "L": np.stack([L / DESIGN_SCALE.length for _, L in self.designs])}
+
+    # ---- the plant and the closed loop ---------------------------------------------------------
+    def loop_plant(self, U: float) -> LoopPlant:
+        """The train with its hardware at U, SI (continuous time), without the comfort weighting's states."""
+        return self.setting.loop_plant_polynomial(U)
+
+    def plant(self, U: float) -> control.StateSpace:
+        """The train with its hardware at speed U, SI, continuous time.
+
+        Parameters
+        ----------
+        U : float
+            Train speed, m/s (>= 0).
+
+        Returns
+        -------
+        control.StateSpace
+            Inputs: the generalized forces ``Fy[j]``, ``Mz[j]`` and the
+            commands; outputs: the comfort cars' W_d-weighted floor accelerations, the
+            actuated strokes, the applied forces (``<command>.force``) and the
+            measurements (after the sensors). With a delay, its Pade
+            approximant (a sampled loop takes it exactly, `discretise`).
+
+        Examples
+        --------
+        >>> from trainss import design_active, preset
+        >>> d = design_active(preset("sakuma2008-table2", n_cars=1), speeds=[50, 100], critical_scan_max=200.0)
+        >>> d.schedule.plant(75.0).input_labels[-2:]
+        ['u_front[1]', 'u_rear[1]']
+        """
+        U = real_scalar("U", U, low=0.0, high=1e30, unit="m/s")
+        return self.setting.analysis_plant(U).system(U=U)
+
+    def discrete_plant(self, U: float):
+        """The sampled plant at U (SI) with the delay taken exactly, from the commands to the measurements."""
+        p = self.loop_plant(U)
+        return discretise(p.A, p.B_u, p.C_y, p.D_yu, self.dt, self.setting.hardware.delay_s)
+
+    def loop_matrix(self, U: float, hold: bool = False) -> np.ndarray:
+        """The closed loop's state matrix at U (continuous) or its transition matrix (sampled), SI."""
+        A_k, B_k, C_k, D_k = self.controller_matrices(U, hold)
+        if self.dt is None:
+            p = self.loop_plant(U)
+            return close(p.A, p.B_u, p.C_y, p.D_yu, A_k, B_k, C_k)
+        d = self.discrete_plant(U)
+        return close(d.Phi, d.Gamma, d.C, d.D, A_k, B_k, C_k)
+
+    def abscissa(self, U: float, hold: bool = False) -> float:
+        """Largest Re(s) of the closed loop at U, 1/s (sampled: ln|z| / dt of the largest |z|)."""
+        eigenvalues = np.linalg.eigvals(self.loop_matrix(U, hold))
+        if self.dt is None:
+            return float(np.max(eigenvalues.real))
+        radius = float(np.max(np.abs(eigenvalues)))
+        return math.log(radius) / self.dt if radius > 0 else -math.inf
+
+    def to_dict(self) -> dict:
+        """JSON-ready summary (no matrices: `trainss.active.export` writes them).
+
+        Examples
+        --------
+        >>> from trainss import design_active, preset
+        >>> d = design_active(preset("sakuma2008-table2", n_cars=1), speeds=[50, 100], critical_scan_max=200.0)
+        >>> d.schedule.to_dict()["rule"]
+        'linear'
+        """
+        out = {"method": self.method, "rule": self.rule, "speeds_mps": self.speeds_mps.tolist(),
+               "range_mps": list(self.range_mps), "dt_s": self.dt, "measurements": self.measurements,
+               "commands": self.commands}
+        if self.method == "hinf":
+            out["hinf"] = [{key: (list(value) if isinstance(value, tuple) else value)
+                            for key, value in design[4].items()} for design in self.designs]
+        return out
+
+
+def close(A: np.ndarray, B_u: np.ndarray, C_y: np.ndarray, D_yu: np.ndarray, A_k: np.ndarray, B_k: np.ndarray,
+          C_k: np.ndarray) -> np.ndarray:
+    """State (or transition) matrix of the plant with a strictly proper controller u = C_k x_k."""
+    return np.block([[A, B_u @ C_k], [B_k @ C_y, A_k + B_k @ D_yu @ C_k]])
