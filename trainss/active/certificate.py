@@ -4,25 +4,26 @@ On each piece [a, b] of the range where the rule is one formula (between
 schedule or table speeds, either side of a nearest-rule switch or of the
 design model's lowest speed) the closed loop's matrix is written as
 X(U) = sum_k c_k T_k(tau) + e(U), tau = (2 U - a - b) / (b - a), the
-Chebyshev interpolant of degree N plus a bounded error |e| <= eps:
+Chebyshev interpolant of degree N plus a bounded error |e| <= E entrywise:
 
 - continuous loop: X is a polynomial in U of degree at most 4 (the train's
   A(U) quadratic, the gains linear, products of them), so N = 4 interpolates
-  it exactly (eps = 0; a sixth speed checks the degree);
+  it exactly (E = 0; a sixth speed checks the degree);
 - sampled loop: X holds exp(M(U) t) (M = [[A, B], [0, 0]], t <= h) whose
   Taylor series truncated after K terms is a polynomial of degree 2K in U
   (4K + 1 with the delay's split period and the controller's linear table),
   and the rest is below r^(K+1) / (K+1)! / (1 - r / (K+2)) for r >= h ||M(U)||
   on the piece; interpolating at N + 1 >= that degree + 1 Chebyshev points
-  reproduces the polynomial, so eps is the truncation's bound times
-  (2 + Lebesgue's constant 2/pi ln(N + 1) + 1).
+  reproduces the polynomial, so the error is the truncation's bound (in the
+  plant's rows, and times |C_k| where the hold feeds the commands) times
+  1 + Lebesgue's constant 2/pi ln(N + 1) + 1.
 
 At a speed U of the piece, X(U) = V Lambda V^-1 (W the computed inverse of
 V). For U' in [U, U + delta], every eigenvalue of X(U') lies in a Gershgorin
 disc of W X(U') V = F + W (X(U') - X(U)) V: centre F_ii, radius
 sum_{j != i} |F_ij| + the row sum of
-sum_k |T_k(tau') - T_k(tau)| |W c_k V| + 2 eps |W| 1 |V|
-(the products W c_k V exact for k <= 6, the rest bounded by |W| |c_k| |V|).
+sum_k |T_k(tau') - T_k(tau)| |W c_k V| + 2 |W| E |V| (E the entrywise error
+bound), all in the coordinates of a diagonal balancing of X.
 When every disc lies in Re(s) < 0 (sampled: |z| < 1), no eigenvalue of the
 loop at any speed of [U, U + delta] is unstable: a proof, not a sample, up to
 the rounding of the eigen-solve (W V = I to it). The march takes the largest
@@ -35,6 +36,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 from numpy.polynomial import chebyshev
 
 from ..errors import RunError
@@ -44,11 +46,12 @@ from .schedule import Schedule
 __all__ = ["Certificate", "certify"]
 
 _CONTINUOUS_DEGREE = 4
-_EXACT_TERMS = 6
 _FIT_RTOL = 1e-7
 _TAYLOR_RTOL = 1e-15
 _MIN_STEP = 1e-6   # m/s: below it an interval is reported as not certified
 _MAX_NODES = 20000
+_FAST_RADIUS = 0.5
+_CIRCLE_POINTS = 512
 
 
 @dataclass(frozen=True)
@@ -92,55 +95,74 @@ def _pieces(schedule: Schedule, lo: float, hi: float) -> np.ndarray:
     return np.unique(np.clip(np.array(speeds, dtype=float), lo, hi))
 
 
-def _taylor(schedule: Schedule, a: float, b: float) -> tuple[int, float]:
-    """(degree in U of the truncated series, entrywise bound eps of the rest) for a sampled piece."""
+def _taylor(schedule: Schedule, a: float, b: float, near: float) -> tuple[int, np.ndarray]:
+    """(degree in U of the truncated series, entrywise bound of the rest) for a sampled piece."""
     coefficients = schedule.setting.loop_plant_polynomial.coefficients
     top = max(abs(a), abs(b))
     norm = sum(top**k * (np.linalg.norm(coefficients["A"][k], 2) + np.linalg.norm(coefficients["B_u"][k], 2))
                for k in range(3))
     hardware = schedule.setting.hardware
     r = hardware.dt * norm
-    _, frac = delay_split(hardware.delay_s, hardware.dt)
+    d, frac = delay_split(hardware.delay_s, hardware.dt)
     K = 1
     while r ** (K + 1) / math.factorial(K + 1) / max(1 - r / (K + 2), 1e-300) > _TAYLOR_RTOL:
         K += 1
         if K > 60:
             raise RunError(f"the sampled plant's dt ||M|| = {r:.3g} is too large for the certificate's series")
     rest = r ** (K + 1) / math.factorial(K + 1) / (1 - r / (K + 2))
-    A_k, B_k, C_k, _ = schedule.controller_matrices(a, hold=True)
-    A_k2, B_k2, C_k2, _ = schedule.controller_matrices(b, hold=True)
-    C_size = max(float(np.max(np.sum(np.abs(C_k), axis=1))), float(np.max(np.sum(np.abs(C_k2), axis=1))))
-    # Phi = exp(A (h - tau')) exp(A tau'): each factor within rest, and each below exp(r)
-    eps = 3 * math.exp(2 * r) * rest * max(1.0, C_size)
+    # Phi = exp(A (h - tau')) exp(A tau') and the hold integrals: each factor within rest of its series
+    # and below exp(r), so each entry of the plant's blocks within 3 exp(2 r) rest
+    eps = 3 * math.exp(2 * r) * rest
+    n = coefficients["A"].shape[1]
+    m = coefficients["B_u"].shape[2]
+    stored = d + (1 if frac > 0 else 0)
+    n_d = n + stored * m
+    C_k = np.maximum(np.abs(schedule.controller_matrices(a, hold=True, near=near)[2]),
+                     np.abs(schedule.controller_matrices(b, hold=True, near=near)[2]))
+    size = n_d + C_k.shape[1]
+    bound = np.zeros((size, size))
+    bound[:n, :n_d] = eps                       # exp(A h) and the hold integrals in the plant's rows
+    bound[:n, n_d:] = eps * np.sum(C_k, axis=0)[None, :] if d == 0 else 0.0   # Gamma C_k with Gamma in them
     degree = (4 * K + 1) if frac > 0 else (2 * K + 1)
-    return degree, eps
+    return degree, bound
 
 
 class _Piece:
-    """X on [a, b] as its Chebyshev interpolant plus an entrywise error bound."""
+    """X on [a, b] as its Chebyshev interpolant plus an entrywise error bound, in balanced coordinates."""
 
     def __init__(self, schedule: Schedule, a: float, b: float):
         self.a, self.b = a, b
+        self.schedule = schedule
         sampled = schedule.dt is not None
-        degree, self.eps = _taylor(schedule, a, b) if sampled else (_CONTINUOUS_DEGREE, 0.0)
+        middle = schedule.loop_matrix(0.5 * (a + b), hold=True, near=0.5 * (a + b))
+        # a sampled loop's matrix is balanced by a diagonal similarity (its plant rows hold exp(A h) near I,
+        # its controller rows gains in SI): the bounds in its eigenbasis are tighter; a continuous loop's are not
+        self.scaling = (scipy.linalg.matrix_balance(middle, permute=False, separate=True)[1][0] if sampled
+                        else np.ones(middle.shape[0]))
+        degree, error = _taylor(schedule, a, b, 0.5 * (a + b)) if sampled else (_CONTINUOUS_DEGREE, None)
         nodes = np.cos(np.pi * np.arange(degree + 1) / degree)
-        values = np.stack([schedule.loop_matrix(self.speed(t), hold=True) for t in nodes])
+        values = np.stack([self.matrix(self.speed(t)) for t in nodes])
         shape = values.shape[1:]
         self.coefficients = chebyshev.chebfit(nodes, values.reshape(degree + 1, -1), degree).reshape((degree + 1,)
                                                                                                     + shape)
         if sampled:
             lebesgue = 2 / math.pi * math.log(degree + 1) + 1
-            self.eps *= 2 + lebesgue
+            self.error = (1 + lebesgue) * error * self.scaling[None, :] / self.scaling[:, None]
         else:
+            self.error = None
             probe = 0.37
-            direct = schedule.loop_matrix(self.speed(probe), hold=True)
+            direct = self.matrix(self.speed(probe))
             fitted = chebyshev.chebval(probe, self.coefficients)
             scale = np.max(np.abs(direct))
             if np.max(np.abs(direct - fitted)) > _FIT_RTOL * scale:
                 raise RunError(f"the closed loop's matrix is not a polynomial of degree <= {_CONTINUOUS_DEGREE} in "
                                f"U on [{a:g}, {b:g}] m/s (a sixth speed differs by "
                                f"{np.max(np.abs(direct - fitted)) / scale:.1e}): the certificate does not hold")
-        self.magnitudes = np.abs(self.coefficients)
+
+    def matrix(self, U: float) -> np.ndarray:
+        """X(U) by the piece's own formula (at a nearest-rule switch, the piece's design), balanced."""
+        X = self.schedule.loop_matrix(U, hold=True, near=0.5 * (self.a + self.b))
+        return X * self.scaling[None, :] / self.scaling[:, None]
 
     def speed(self, tau: float) -> float:
         return 0.5 * (self.a + self.b) + 0.5 * (self.b - self.a) * tau
@@ -150,43 +172,81 @@ class _Piece:
 
 
 class _Node:
-    """The eigenbasis of X(U) and the piece's coefficients transformed into it."""
+    """X(U) in a basis that splits off the sampled loop's fast cluster (|z| < FAST_RADIUS) as one
+    Schur block and diagonalises the rest, and the piece's coefficients transformed into it.
 
-    def __init__(self, piece: _Piece, X: np.ndarray, U: float):
-        _, V = np.linalg.eig(X)
-        self.ok = bool(np.all(np.isfinite(V)))
-        if not self.ok:
-            return
+    A cluster of eigenvalues near z = 0 (near-deadbeat observer modes) is close to defective: its
+    eigenvectors are ill-conditioned, but as a block it needs only that no eigenvalue of the
+    perturbed block leaves the unit disc: by the block Gershgorin theorem (Feingold and Varga,
+    Pacific J. Math. 12, 1962) that holds when min_{|z| = 1} sigma_min(T11 - z I), less the block's
+    own perturbation, exceeds the norm of its couplings.
+    """
+
+    def __init__(self, piece: _Piece, U: float, sampled: bool):
+        X = piece.matrix(U)
+        self.ok = False
+        fast = (lambda z: abs(z) < _FAST_RADIUS) if sampled else (lambda z: False)
         try:
-            W = np.linalg.inv(V)
-        except np.linalg.LinAlgError:
-            self.ok = False
+            T, Z, k = scipy.linalg.schur(X.astype(complex), output="complex", sort=fast)
+            T11, T12, T22 = T[:k, :k], T[:k, k:], T[k:, k:]
+            Y = scipy.linalg.solve_sylvester(T11, -T22, -T12) if k else np.zeros((0, T22.shape[0]))
+            values, V2 = np.linalg.eig(T22)
+            W2 = np.linalg.inv(V2)
+        except (np.linalg.LinAlgError, ValueError):
             return
-        F = W @ X @ V
-        self.centres = np.diag(F).copy()
-        self.radii = np.sum(np.abs(F), axis=1) - np.abs(self.centres)
+        n = X.shape[0]
+        # X = Tr diag(T11, Lambda) Tr^-1, Tr = Z [[I, Y], [0, I]] diag(I, V2)
+        right = np.zeros((n, n), dtype=complex)
+        right[:k, :k] = np.eye(k)
+        right[:k, k:] = Y @ V2
+        right[k:, k:] = V2
+        left = np.zeros((n, n), dtype=complex)
+        left[:k, :k] = np.eye(k)
+        left[:k, k:] = -Y
+        left[k:, k:] = W2
+        Tr, Ti = Z @ right, left @ Z.conj().T
+        if not (np.all(np.isfinite(Tr)) and np.all(np.isfinite(Ti))):
+            return
+        self.ok = True
+        self.k = k
+        F = Ti @ X @ Tr
+        self.centres = np.diag(F)[k:].copy()
+        off = np.abs(F)
+        off[k:, k:][np.diag_indices(n - k)] = 0.0
+        off[:k, :k] = 0.0
+        self.coupling = off                               # the decomposition's rounding, and its couplings
+        self.block = F[:k, :k]
+        if k:
+            circle = np.exp(2j * np.pi * np.arange(_CIRCLE_POINTS) / _CIRCLE_POINTS)
+            smallest = min(np.linalg.svd(self.block - z * np.eye(k), compute_uv=False)[-1] for z in circle)
+            # sigma_min(T11 - z I) is 1-Lipschitz in z: between samples it falls by at most half a chord
+            self.gap = smallest - math.sin(math.pi / _CIRCLE_POINTS)
         self.piece, self.tau = piece, piece.tau(U)
-        count = piece.coefficients.shape[0]
-        exact = range(1, min(count, _EXACT_TERMS + 1))
-        self.exact = [np.sum(np.abs(W @ piece.coefficients[k] @ V), axis=1) for k in exact]
-        absW, absV = np.abs(W), np.abs(V)
-        self.tail = [np.sum(absW @ piece.magnitudes[k] @ absV, axis=1) for k in range(len(self.exact) + 1, count)]
-        self.error = 2 * piece.eps * np.sum(absW @ np.ones_like(X) @ absV, axis=1) if piece.eps else 0.0
+        # |Ti c_k Tr| for k >= 1; X(U') - X(U) = sum_k c_k (T_k(tau') - T_k(tau)) + (the fit's error twice)
+        self.terms = np.array([np.abs(Ti @ c @ Tr) for c in piece.coefficients[1:]])
+        self.error = (2 * np.abs(Ti) @ piece.error @ np.abs(Tr) if piece.error is not None
+                      else np.zeros((n, n)))
+        self.degrees = np.arange(1, piece.coefficients.shape[0])
 
-    def spread(self, U: float) -> np.ndarray:
-        t1 = self.piece.tau(U)
-        change = [abs(float(chebyshev.chebval(t1, np.eye(k + 1)[k]) - chebyshev.chebval(self.tau, np.eye(k + 1)[k])))
-                  for k in range(1, len(self.exact) + len(self.tail) + 1)]
-        total = self.radii + self.error
-        for k, rows in enumerate(self.exact + self.tail):
-            total = total + change[k] * rows
-        return total
+    def perturbation(self, U: float) -> np.ndarray:
+        """Entrywise bound on the couplings and perturbation at U, in the node's basis."""
+        t0, t1 = self.tau, self.piece.tau(U)
+        # T_k(cos theta) = cos(k theta)
+        change = np.abs(np.cos(self.degrees * math.acos(t1)) - np.cos(self.degrees * math.acos(t0)))
+        return self.coupling + self.error + np.tensordot(change, self.terms, axes=1)
 
     def passes(self, U: float, sampled: bool) -> bool:
-        spread = self.spread(U)
-        if sampled:
-            return bool(np.all(np.abs(self.centres) + spread < 1.0))
-        return bool(np.all(self.centres.real + spread < 0.0))
+        P = self.perturbation(U)
+        k = self.k
+        spread = np.sum(P[k:], axis=1)
+        scalars = (np.abs(self.centres) + spread < 1.0) if sampled else (self.centres.real + spread < 0.0)
+        if not np.all(scalars):
+            return False
+        if not k:
+            return True
+        own = np.linalg.norm(P[:k, :k], 2)
+        couplings = np.linalg.norm(P[:k, k:], 2)
+        return bool(self.gap - own > couplings)
 
 
 def certify(schedule: Schedule, lo: float, hi: float) -> Certificate:
@@ -204,7 +264,7 @@ def certify(schedule: Schedule, lo: float, hi: float) -> Certificate:
             if nodes > _MAX_NODES:
                 failed.append((U, b))
                 break
-            node = _Node(piece, schedule.loop_matrix(U, hold=True), U)
+            node = _Node(piece, U, sampled)
             delta = b - U
             while node.ok and delta >= _MIN_STEP and not node.passes(U + delta, sampled):
                 delta *= 0.5

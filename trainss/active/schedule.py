@@ -269,21 +269,24 @@ class Schedule:
         lo, hi = self.range_mps
         return real_scalar("U", U, low=lo, high=hi, unit="m/s")
 
-    def scaled_controller(self, U: float) -> tuple:
-        """(A_k, B_k, C_k, D_k) at U in the design's units (U already checked; the ends held beyond)."""
+    def scaled_controller(self, U: float, near: float | None = None) -> tuple:
+        """(A_k, B_k, C_k, D_k) at U in the design's units (U already checked; the ends held beyond).
+
+        ``near``: for the nearest rule, the design nearest to this speed (a piece's own, at its ends).
+        """
         if self.rule == "constant":
             return self.setting.fixed
         if self.rule == "nearest":
-            return self.designs[int(np.argmin(np.abs(self.speeds_mps - U)))][:4]
+            return self.designs[int(np.argmin(np.abs(self.speeds_mps - (U if near is None else near))))][:4]
         if self.tabulated:
             return _interpolate(self.table_speeds(), list(self.tabulated), U)
         K, L = _interpolate(self.speeds_mps, list(self.designs), U)
         model = self.setting.design_model(U)
         return observer_controller(model.A, model.B_u, model.C_m, model.D_m, K, L)
 
-    def controller_matrices(self, U: float, hold: bool = False) -> tuple:
-        """(A_k, B_k, C_k, D_k) at U in SI: inputs m, m/s, m/s^2; outputs N."""
-        A_k, B_k, C_k, D_k = self.scaled_controller(self._check(U, hold))
+    def controller_matrices(self, U: float, hold: bool = False, near: float | None = None) -> tuple:
+        """(A_k, B_k, C_k, D_k) at U in SI: inputs m, m/s, m/s^2; outputs N (``near``: `scaled_controller`)."""
+        A_k, B_k, C_k, D_k = self.scaled_controller(self._check(U, hold), near)
         # measurements m (m/s, m/s^2) -> mm; commands kN -> N
         return (A_k, B_k / DESIGN_SCALE.length, DESIGN_SCALE.force * C_k,
                 DESIGN_SCALE.force / DESIGN_SCALE.length * D_k)
@@ -396,9 +399,9 @@ class Schedule:
         p = self.loop_plant(U)
         return discretise(p.A, p.B_u, p.C_y, p.D_yu, self.dt, self.setting.hardware.delay_s)
 
-    def loop_matrix(self, U: float, hold: bool = False) -> np.ndarray:
+    def loop_matrix(self, U: float, hold: bool = False, near: float | None = None) -> np.ndarray:
         """The closed loop's state matrix at U (continuous) or its transition matrix (sampled), SI."""
-        A_k, B_k, C_k, D_k = self.controller_matrices(U, hold)
+        A_k, B_k, C_k, D_k = self.controller_matrices(U, hold, near)
         if self.dt is None:
             p = self.loop_plant(U)
             return close(p.A, p.B_u, p.C_y, p.D_yu, A_k, B_k, C_k)
