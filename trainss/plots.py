@@ -1140,3 +1140,83 @@ def plot_active_design(design, *, ax=None):
 
 
 __all__ += ["plot_active_design"]
+
+
+def plot_active_robustness(design, U: float | None = None, *, ax=None):
+    """Stability margins of an active suspension versus speed, and its loop at one speed.
+
+    Parameters
+    ----------
+    design : trainss.active.ActiveDesign
+        The design (with its robustness report).
+    U : float, optional
+        The speed of the loop panel, m/s (default ``design.params.U``).
+    ax : sequence of three matplotlib.axes.Axes, optional
+        Axes of the three panels (default: a new figure).
+
+    Returns
+    -------
+    control.ControlPlot
+        ``axes[0, 0]``: disk-based gain margin (dB) at the actuators and at
+        the sensors, and the classical loop-at-a-time gain margin, versus
+        speed; ``axes[1, 0]``: delay margin (ms) and the disk-based phase
+        margin (deg, right-hand axis not drawn: scaled to the same panel as
+        degrees / 10) versus speed; ``axes[2, 0]``: largest singular value
+        of the loop L, of S = (I + L)^-1 and of T = L (I + L)^-1 at the
+        actuators and at the sensors at ``U``.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> from trainss import design_active, preset
+    >>> from trainss.plots import plot_active_robustness
+    >>> d = design_active(preset("sakuma2008-table2", n_cars=1), speeds=[50, 100], critical_scan_max=200.0)
+    >>> plot_active_robustness(d).axes[2, 0].get_xlabel()
+    'frequency [Hz]'
+    """
+    import numpy as np
+
+    from .active.robustness import loop_response
+    from .errors import InputError
+
+    if design.robustness is None:
+        raise InputError("design has no robustness report (design_active(..., robustness=True) computes it)")
+    grid, before = _panels(ax, 3, figsize=(7.5, 9.0), layout="constrained")
+    margins, delays, loops = grid[0, 0], grid[1, 0], grid[2, 0]
+    r = design.robustness
+    speeds = r.speeds_mps
+    for k, at in enumerate(("actuators", "sensors")):
+        margins.plot(speeds, r.values(at, "disk_gain_db"), f"C{k}o-", ms=3, label=f"disk gain margin, {at}")
+        margins.plot(speeds, r.values(at, "gain_margin_db"), f"C{k}--", label=f"classical gain margin, {at}")
+        delays.plot(speeds, 1e3 * r.values(at, "delay_margin_s"), f"C{k}o-", ms=3, label=f"delay margin, {at} [ms]")
+        delays.plot(speeds, 0.1 * r.values(at, "disk_phase_deg"), f"C{k}:", label=f"disk phase margin / 10, {at} [deg]")
+    margins.set_ylabel("margin [dB]")
+    margins.set_yscale("log")
+    margins.set_title(f"{design.method.upper()}: margins at every schedule speed and between")
+    delays.set_ylabel("delay [ms], phase [deg / 10]")
+    delays.set_yscale("log")
+    for panel in (margins, delays):
+        panel.set_xlabel("train speed U [m/s]")
+        panel.grid(True, which="both", alpha=0.3)
+        panel.legend(fontsize="x-small")
+    speed = float(design.params.U if U is None else U)
+    top = 1e3 if design.schedule.dt is None else 0.5 / design.schedule.dt
+    f = np.geomspace(1e-2, top * (1 - 1e-6), 600)
+    for k, at in enumerate(("actuators", "sensors")):
+        L = loop_response(design.schedule, speed, at, 2 * np.pi * f)
+        eye = np.eye(L.shape[1])[None]
+        S = np.linalg.inv(eye + L)
+        T = L @ S
+        for values, style, name in ((L, "-", "L"), (S, "--", "S"), (T, ":", "T")):
+            loops.loglog(f, np.linalg.norm(values, 2, axis=(1, 2)), f"C{k}{style}", label=f"{name}, {at}")
+    loops.axhline(1.0, color="0.5", lw=0.8)
+    loops.set_xlabel("frequency [Hz]")
+    loops.set_ylabel("largest singular value")
+    loops.set_title(f"loop broken at the actuators and at the sensors, U = {speed:g} m/s", fontsize="small")
+    loops.grid(True, which="both", alpha=0.3)
+    loops.legend(fontsize="x-small", ncol=2)
+    return _control_plot(grid, before)
+
+
+__all__ += ["plot_active_robustness"]

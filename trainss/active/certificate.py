@@ -19,15 +19,19 @@ Chebyshev interpolant of degree N plus a bounded error |e| <= E entrywise:
   1 + Lebesgue's constant 2/pi ln(N + 1) + 1.
 
 At a speed U of the piece, X(U) = V Lambda V^-1 (W the computed inverse of
-V). For U' in [U, U + delta], every eigenvalue of X(U') lies in a Gershgorin
-disc of W X(U') V = F + W (X(U') - X(U)) V: centre F_ii, radius
-sum_{j != i} |F_ij| + the row sum of
+V). For U' in [U, U + delta], W X(U') V = F + W (X(U') - X(U)) V, whose
+entries off Lambda are bounded by R = |F - Lambda| +
 sum_k |T_k(tau') - T_k(tau)| |W c_k V| + 2 |W| E |V| (E the entrywise error
-bound), all in the coordinates of a diagonal balancing of X.
-When every disc lies in Re(s) < 0 (sampled: |z| < 1), no eigenvalue of the
-loop at any speed of [U, U + delta] is unstable: a proof, not a sample, up to
-the rounding of the eigen-solve (W V = I to it). The march takes the largest
-delta (halved from the piece's end) that passes, and reports where none does.
+bound; for a sampled loop in the coordinates of a diagonal balancing of X).
+For any positive d, every eigenvalue of X(U') lies in a Gershgorin disc of
+D^-1 W X(U') V D: centre lambda_i, radius (R d)_i / d_i. With m_i the margin
+of lambda_i (-Re lambda_i, or 1 - |lambda_i| sampled), all discs lie in the
+stable region when R d < M d, and such a d exists if and only if
+rho(M^-1 R) < 1 (Perron-Frobenius). So that test is a proof, not a sample,
+that no eigenvalue of the loop at any speed of [U, U + delta] is unstable, up
+to the rounding of the eigen-solve (W V = I to it). The march takes the
+largest delta (halved from the piece's end) that passes, and reports where
+none does.
 """
 
 from __future__ import annotations
@@ -47,10 +51,10 @@ __all__ = ["Certificate", "certify"]
 
 _CONTINUOUS_DEGREE = 4
 _FIT_RTOL = 1e-7
-_TAYLOR_RTOL = 1e-15
+_TAYLOR_RTOL = 1e-22  # far below the rounding of X itself: the series then adds nothing to the bound
 _MIN_STEP = 1e-6   # m/s: below it an interval is reported as not certified
 _MAX_NODES = 20000
-_FAST_RADIUS = 0.5
+_FAST_RANGE = (0.2, 0.8)  # the sampled loop's fast cluster is split off in the widest gap of |z| here
 _CIRCLE_POINTS = 512
 
 
@@ -185,7 +189,8 @@ class _Node:
     def __init__(self, piece: _Piece, U: float, sampled: bool):
         X = piece.matrix(U)
         self.ok = False
-        fast = (lambda z: abs(z) < _FAST_RADIUS) if sampled else (lambda z: False)
+        radius = _split_radius(np.linalg.eigvals(X)) if sampled else 0.0
+        fast = lambda z: abs(z) < radius  # noqa: E731
         try:
             T, Z, k = scipy.linalg.schur(X.astype(complex), output="complex", sort=fast)
             T11, T12, T22 = T[:k, :k], T[:k, k:], T[k:, k:]
@@ -218,7 +223,8 @@ class _Node:
         self.block = F[:k, :k]
         if k:
             circle = np.exp(2j * np.pi * np.arange(_CIRCLE_POINTS) / _CIRCLE_POINTS)
-            smallest = min(np.linalg.svd(self.block - z * np.eye(k), compute_uv=False)[-1] for z in circle)
+            shifted = self.block[None] - circle[:, None, None] * np.eye(k)[None]
+            smallest = float(np.min(np.linalg.svd(shifted, compute_uv=False)[:, -1]))
             # sigma_min(T11 - z I) is 1-Lipschitz in z: between samples it falls by at most half a chord
             self.gap = smallest - math.sin(math.pi / _CIRCLE_POINTS)
         self.piece, self.tau = piece, piece.tau(U)
@@ -236,17 +242,34 @@ class _Node:
         return self.coupling + self.error + np.tensordot(change, self.terms, axes=1)
 
     def passes(self, U: float, sampled: bool) -> bool:
+        """The scaled Gershgorin test: margins m > 0 and rho(M^-1 R) < 1 for the couplings R (below)."""
         P = self.perturbation(U)
         k = self.k
-        spread = np.sum(P[k:], axis=1)
-        scalars = (np.abs(self.centres) + spread < 1.0) if sampled else (self.centres.real + spread < 0.0)
-        if not np.all(scalars):
+        margins = (1.0 - np.abs(self.centres)) if sampled else -self.centres.real
+        R = P[k:, k:]
+        if k:
+            own = np.linalg.norm(P[:k, :k], 2)
+            margins = np.concatenate([[self.gap - own], margins])
+            R = np.block([[np.zeros((1, 1)), np.linalg.norm(P[:k, k:], axis=0)[None, :]],
+                          [np.linalg.norm(P[k:, :k], axis=1)[:, None], R]])
+        if not np.all(margins > 0):
             return False
-        if not k:
-            return True
-        own = np.linalg.norm(P[:k, :k], 2)
-        couplings = np.linalg.norm(P[:k, k:], 2)
-        return bool(self.gap - own > couplings)
+        return _spectral_radius(R / margins[:, None]) < 1.0
+
+
+def _split_radius(eigenvalues: np.ndarray) -> float:
+    """A radius between 0.2 and 0.8 in the widest gap of the moduli: the fast cluster inside, well apart."""
+    moduli = np.sort(np.abs(eigenvalues))
+    inside = moduli[(moduli > _FAST_RANGE[0]) & (moduli < _FAST_RANGE[1])]
+    edges = np.concatenate([[_FAST_RANGE[0]], inside, [_FAST_RANGE[1]]])
+    widest = int(np.argmax(np.diff(edges)))
+    return float(0.5 * (edges[widest] + edges[widest + 1]))
+
+
+def _spectral_radius(R: np.ndarray) -> float:
+    """rho of a nonnegative matrix: a positive d with R d < d exists iff rho(R) < 1 (Perron-Frobenius), so
+    that the discs of D^-1 (X + E) D, D = diag(d), have radii below their margins."""
+    return float(np.max(np.abs(np.linalg.eigvals(R)))) if R.size else 0.0
 
 
 def certify(schedule: Schedule, lo: float, hi: float) -> Certificate:
@@ -269,8 +292,8 @@ def certify(schedule: Schedule, lo: float, hi: float) -> Certificate:
             while node.ok and delta >= _MIN_STEP and not node.passes(U + delta, sampled):
                 delta *= 0.5
             if not node.ok or delta < _MIN_STEP:
-                failed.append((U, min(U + _MIN_STEP, b)))
-                delta = _MIN_STEP
+                failed.append((U, b))   # the rest of the piece is not certified (its speeds were checked)
+                break
             else:
                 smallest = min(smallest, delta)
             U = b if b - (U + delta) < 1e-12 * max(1.0, b) else U + delta

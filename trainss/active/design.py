@@ -54,7 +54,7 @@ from .disturbance import disturbance_model
 from .layout import DESIGN_SCALE, Layout, Weights, cars, sensor_noise as noise_densities, weight
 from .loops import Hardware, PlantPolynomial, loop_plant
 from .lqg import noise_intensity
-from .robustness import Margins, RobustnessReport, loop_transfer, margins
+from .robustness import RobustnessReport, margins_at
 from .schedule import Schedule, plant_builder, setting
 from .statistics import SpeedReport, crest_factor, gaussian_exceedance, loop_statistics
 
@@ -477,20 +477,8 @@ def _per_speed(schedule: Schedule, params: TrainParameters, field: BuffetingForc
                        peak_duration_s=duration)
 
 
-def _margins_at(schedule: Schedule, U: float) -> tuple[Margins, Margins]:
-    controller = schedule.controller_matrices(U, hold=True)
-    if schedule.dt is None:
-        p = schedule.loop_plant(U)
-        plant_matrices = (p.A, p.B_u, p.C_y, p.D_yu)
-    else:
-        d = schedule.discrete_plant(U)
-        plant_matrices = (d.Phi, d.Gamma, d.C, d.D)
-    return tuple(margins(loop_transfer(at, *plant_matrices, controller, schedule.dt))
-                 for at in ("actuators", "sensors"))
-
-
 def _robustness(schedule: Schedule, params: TrainParameters, speeds: np.ndarray, uncertainty: dict) -> RobustnessReport:
-    found = [_margins_at(schedule, float(U)) for U in speeds]
+    found = [margins_at(schedule, float(U)) for U in speeds]
     corners = [dict(zip(uncertainty, signs)) for signs in itertools.product(
         *[(1 - spread, 1 + spread) for spread in uncertainty.values()])] if uncertainty else []
     worst = np.full(speeds.size if corners else 0, -math.inf)

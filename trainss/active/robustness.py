@@ -34,7 +34,8 @@ import scipy.optimize
 
 from .statistics import Modal
 
-__all__ = ["LoopTransfer", "loop_transfer", "Margins", "margins", "disk_margin_values", "HAS_MU", "RobustnessReport"]
+__all__ = ["LoopTransfer", "loop_transfer", "Margins", "margins", "disk_margin_values", "HAS_MU", "RobustnessReport",
+           "loop_response", "margins_at"]
 
 try:
     from slycot import ab13md
@@ -148,7 +149,8 @@ def _scaled_upper(M: np.ndarray) -> np.ndarray:
         scaled = magnitude * d[:, :, None] / d[:, None, :]
         rows = np.sum(scaled, axis=2) - np.abs(np.diagonal(scaled, axis1=1, axis2=2))
         columns = np.sum(scaled, axis=1) - np.abs(np.diagonal(scaled, axis1=1, axis2=2))
-        d = d * np.sqrt(np.where(rows > 0, columns / np.where(rows > 0, rows, 1.0), 1.0))
+        both = (rows > 0) & (columns > 0)   # an uncoupled index keeps its scale
+        d = d * np.sqrt(np.where(both, columns / np.where(both, rows, 1.0), 1.0))
     return np.linalg.norm(M * d[:, :, None] / d[:, None, :], 2, axis=(1, 2))
 
 
@@ -357,3 +359,41 @@ class RobustnessReport:
                 "uncertainty": {"relative_ranges": dict(self.uncertainty), "corners": self.corners,
                                 "max_real_part_per_s": self.uncertain_abscissa.tolist(),
                                 "stable": self.robustly_stable}}
+
+
+def loop_response(schedule, U: float, at: str, omega: np.ndarray) -> np.ndarray:
+    """L(j w) (sampled: L(e^{j w h})) of the loop broken at ``at`` at speed U, (n_w, n, n).
+
+    Parameters
+    ----------
+    schedule : Schedule
+        The design's schedule.
+    U : float
+        Speed, m/s (the schedule's rule; its ends held beyond the range).
+    at : {"actuators", "sensors"}
+        Where the loop is broken.
+    omega : ndarray
+        Frequencies, rad/s.
+
+    Returns
+    -------
+    ndarray, complex
+    """
+    return _Evaluator(_loop_of(schedule, U, at))(omega)
+
+
+def margins_at(schedule, U: float) -> tuple[Margins, Margins]:
+    """The margins at the actuators and at the sensors at speed U."""
+    return tuple(margins(_loop_of(schedule, U, at)) for at in ("actuators", "sensors"))
+
+
+def _loop_of(schedule, U: float, at: str) -> LoopTransfer:
+    """The loop at U broken at ``at``: the continuous plant, or the sampled one with the delay exact."""
+    controller = schedule.controller_matrices(U, hold=True)
+    if schedule.dt is None:
+        p = schedule.loop_plant(U)
+        matrices = (p.A, p.B_u, p.C_y, p.D_yu)
+    else:
+        d = schedule.discrete_plant(U)
+        matrices = (d.Phi, d.Gamma, d.C, d.D)
+    return loop_transfer(at, *matrices, controller, schedule.dt)

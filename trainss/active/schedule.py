@@ -229,15 +229,21 @@ class Schedule:
 
     def extended(self, speeds: Iterable[float]) -> "Schedule":
         """The schedule with designs at further speeds."""
-        if self.method == "skyhook":
-            return self
+        if self.method == "skyhook":  # one controller: the speeds are those it was tuned at
+            speeds = np.unique(np.concatenate([self.speeds_mps, np.asarray(list(speeds), dtype=float)]))
+            return dataclasses.replace(self, speeds_mps=speeds)
         new = [float(U) for U in np.unique(np.asarray(list(speeds), dtype=float)) if U not in self.speeds_mps]
         merged = dict(zip(self.speeds_mps.tolist(), self.designs))
         merged.update({U: _designed(self.setting, U) for U in new})
         order = sorted(merged)
         out = dataclasses.replace(self, speeds_mps=np.array(order), designs=tuple(merged[U] for U in order))
         if self.method == "lqg" and self.setting.hardware.sampled:
-            out = dataclasses.replace(out, tabulated=tuple(out._sampled_lqg(U) for U in out.table_speeds()))
+            # the table's entries at design speeds do not change; the range's start holds the lowest design's
+            known = dict(zip(self.table_speeds().tolist(), self.tabulated)) if self.tabulated else {}
+            start = self.range_mps[0]
+            table = tuple(known[U] if U in known and U != start and U not in new else out._sampled_lqg(U)
+                          for U in out.table_speeds().tolist())
+            out = dataclasses.replace(out, tabulated=table)
         return out
 
     def table_speeds(self) -> np.ndarray:

@@ -38,8 +38,8 @@ from ..buffeting import BuffetingForce, force_csd
 from ..parameters import TrainParameters
 from .loops import LoopPlant, discretise
 
-__all__ = ["Modal", "LoopStatistics", "loop_statistics", "FIELD_POINTS", "crest_factor", "gaussian_exceedance",
-           "SpeedReport"]
+__all__ = ["Modal", "LoopStatistics", "loop_statistics", "LoopPieces", "loop_pieces", "field_grid", "noise_grid",
+           "sampled_noise_psd", "FIELD_POINTS", "crest_factor", "gaussian_exceedance", "SpeedReport"]
 
 FIELD_POINTS = 2049
 _NOISE_POINTS = 4000
@@ -135,6 +135,56 @@ def _closed(P_zu, P_yu, K):
     return P_zu @ G
 
 
+@dataclass(frozen=True)
+class LoopPieces:
+    """The plant's responses that close the loop, at frequencies ``f_hz``.
+
+    z = (P_zF + P_zu G P_yF) F + P_zu G n with G = (I - K P_yu)^-1 K, K the
+    controller at ``point`` (j w, or e^{j w h} when sampled); for a sampled
+    loop P_zu carries the hold and delay e^{-j w tau} R(w) and P_yF the 1 / h
+    of sampling, and P_yu is the sampled plant's pulse transfer.
+    """
+
+    f_hz: np.ndarray
+    point: np.ndarray
+    P_zF: np.ndarray
+    P_zu: np.ndarray
+    P_yF: np.ndarray
+    P_yu: np.ndarray
+
+
+def loop_pieces(plant: LoopPlant, f_hz: np.ndarray, dt: float | None, delay_s: float,
+                with_field: bool = True) -> LoopPieces:
+    """The pieces at ``f_hz`` from one eigendecomposition of the plant (and of the sampled plant)."""
+    s = 2j * np.pi * f_hz
+    modal = Modal(plant.A)
+    if dt is None:
+        point, hold, factor = s, np.ones(f_hz.size), 1.0
+        P_yu = modal.response(plant.B_u, plant.C_y, plant.D_yu, s)
+    else:
+        point = np.exp(s * dt)
+        d = discretise(plant.A, plant.B_u, plant.C_y, plant.D_yu, dt, delay_s)
+        P_yu = Modal(d.Phi).response(d.Gamma, d.C, d.D, point)
+        hold, factor = np.exp(-s * delay_s) * (1 - np.exp(-s * dt)) / s, 1.0 / dt
+    P_zu = modal.response(plant.B_u, plant.C_z, plant.D_zu, s) * hold[:, None, None]
+    if with_field:
+        P_zF = modal.response(plant.B_F, plant.C_z, plant.D_zF, s)
+        P_yF = factor * modal.response(plant.B_F, plant.C_y, plant.D_yF, s)
+    else:
+        P_zF = P_yF = np.zeros((f_hz.size, 0, 0))
+    return LoopPieces(f_hz=f_hz, point=point, P_zF=P_zF, P_zu=P_zu, P_yF=P_yF, P_yu=P_yu)
+
+
+def field_grid(params: TrainParameters, field: BuffetingForce, points: int = FIELD_POINTS) -> np.ndarray:
+    """The frequencies of the field's band (as `trainss.lti_response`), Hz."""
+    return np.geomspace(*field.band_hz(params), points)
+
+
+def noise_grid(f_low: float, dt: float | None, points: int = _NOISE_POINTS) -> np.ndarray:
+    """The frequencies over which a sampled loop's noise is integrated, up to 100 f_s, Hz."""
+    return np.geomspace(1e-3 * f_low, 100.0 / dt, points)
+
+
 def loop_statistics(plant: LoopPlant, controller: tuple, params: TrainParameters, field: BuffetingForce,
                     noise_intensity: np.ndarray, *, dt: float | None = None, delay_s: float = 0.0,
                     keep_psd: bool = False) -> LoopStatistics:
@@ -143,26 +193,11 @@ def loop_statistics(plant: LoopPlant, controller: tuple, params: TrainParameters
     ``noise_intensity``: two-sided intensity of each measurement's white noise (SI^2 s);
     ``dt``: a discrete-time controller's sample period (None: continuous).
     """
-    f = np.geomspace(*field.band_hz(params), FIELD_POINTS)
-    omega = 2 * np.pi * f
+    f = field_grid(params, field)
     csd = force_csd(params, field, f)
-    modal = Modal(plant.A)
-    s = 1j * omega
-    if dt is None:
-        K = _controller_response(controller, s)
-        P_yu = modal.response(plant.B_u, plant.C_y, plant.D_yu, s)
-        hold = np.ones(f.size)
-        sampled_factor = 1.0
-    else:
-        K = _controller_response(controller, np.exp(s * dt))
-        d = discretise(plant.A, plant.B_u, plant.C_y, plant.D_yu, dt, delay_s)
-        P_yu = Modal(d.Phi).response(d.Gamma, d.C, d.D, np.exp(s * dt))
-        hold = np.exp(-s * delay_s) * (1 - np.exp(-s * dt)) / s
-        sampled_factor = 1.0 / dt
-    P_zu = modal.response(plant.B_u, plant.C_z, plant.D_zu, s) * hold[:, None, None]
-    feedback = _closed(P_zu, P_yu, K)
-    H = modal.response(plant.B_F, plant.C_z, plant.D_zF, s)
-    H += sampled_factor * feedback @ modal.response(plant.B_F, plant.C_y, plant.D_yF, s)
+    pieces = loop_pieces(plant, f, dt, delay_s)
+    K = _controller_response(controller, pieces.point)
+    H = pieces.P_zF + _closed(pieces.P_zu, pieces.P_yu, K) @ pieces.P_yF
     psd = np.maximum(np.real(np.sum((H @ csd) * np.conj(H), axis=2)).T, 0.0)   # diag(H S_F H^H), (outputs, n_f)
     variance = scipy.integrate.simpson(psd, x=f, axis=1)
     second = scipy.integrate.simpson(psd * f**2, x=f, axis=1)
@@ -188,20 +223,19 @@ def _continuous_noise(plant: LoopPlant, controller: tuple, intensity: np.ndarray
     return np.maximum(np.einsum("ij,jk,ik->i", C_b, gramian, C_b), 0.0)
 
 
+def sampled_noise_psd(Q: np.ndarray, intensity: np.ndarray, dt: float) -> np.ndarray:
+    """One-sided time-averaged PSD per Hz of the continuous outputs Q n of sampled white noise n
+    (variance N / dt per sample): 2 |Q|^2 (N / dt) / dt, (outputs, n_f)."""
+    return 2 * np.real(np.sum(np.abs(Q) ** 2 * (intensity / dt)[None, None, :], axis=2)).T / dt
+
+
 def _sampled_noise(plant: LoopPlant, controller: tuple, intensity: np.ndarray, dt: float, delay_s: float,
                    f_low: float) -> np.ndarray:
     """Variance of each continuous output from sampled white noise of variance N / dt, over frequency."""
-    f = np.geomspace(1e-3 * f_low, 100.0 / dt, _NOISE_POINTS)
-    s = 2j * np.pi * f
-    z = np.exp(s * dt)
-    K = _controller_response(controller, z)
-    d = discretise(plant.A, plant.B_u, plant.C_y, plant.D_yu, dt, delay_s)
-    P_yu = Modal(d.Phi).response(d.Gamma, d.C, d.D, z)
-    hold = np.exp(-s * delay_s) * (1 - np.exp(-s * dt)) / s
-    P_zu = Modal(plant.A).response(plant.B_u, plant.C_z, plant.D_zu, s) * hold[:, None, None]
-    Q = _closed(P_zu, P_yu, K)
-    # two-sided time-averaged PSD per Hz of the held signal: |Q|^2 var / dt, var = N / dt per sample
-    psd = 2 * np.real(np.sum(np.abs(Q) ** 2 * (intensity / dt)[None, None, :], axis=2)).T / dt
+    f = noise_grid(f_low, dt)
+    pieces = loop_pieces(plant, f, dt, delay_s, with_field=False)
+    Q = _closed(pieces.P_zu, pieces.P_yu, _controller_response(controller, pieces.point))
+    psd = sampled_noise_psd(Q, intensity, dt)
     variance = np.trapezoid(psd, f, axis=1)
     return variance + psd[:, -1] * f[-1]   # the tail beyond f[-1], falling as 1 / f^2 at most
 

@@ -8,7 +8,8 @@ import sys
 
 import numpy as np
 
-from ..active import METHODS, design_active
+from ..active import METHODS, Hardware, design_active
+from ..active.export import save_controller
 from ..buffeting import BuffetingForce
 from ._common import Command, UsageError, add_train_arguments, parse_range, print_json, train_from_args
 
@@ -22,10 +23,27 @@ def _cars(text: str | None, option: str) -> list[int] | None:
         raise UsageError(f"{option} {text!r} is not a comma-separated list of car numbers") from None
 
 
+def _pairs(text: str | None, option: str) -> dict | None:
+    """KEY=VALUE,KEY=VALUE as a dict of floats."""
+    if text is None:
+        return None
+    out = {}
+    for item in (t.strip() for t in text.split(",") if t.strip()):
+        key, sep, value = item.partition("=")
+        try:
+            out[key.strip()] = float(value)
+        except ValueError:
+            raise UsageError(f"{option} {text!r}: {item!r} is not KEY=NUMBER") from None
+        if not sep:
+            raise UsageError(f"{option} {text!r}: {item!r} is not KEY=NUMBER")
+    return out
+
+
 def _add(parser: argparse.ArgumentParser) -> None:
     add_train_arguments(parser)
     parser.add_argument("--method", choices=METHODS, default="lqg",
-                        help="LQG on the floor accelerations, or H-infinity on the W_d-weighted ones (slycot)")
+                        help="LQG on the floor accelerations, H-infinity on the W_d-weighted ones, or skyhook "
+                             "gains tuned by IPOPT")
     parser.add_argument("--speeds", default="0:400:20", metavar="START:STOP:STEP",
                         help="speeds [m/s] the controller is scheduled on and checked over (default 0:400:20)")
     parser.add_argument("--actuators", metavar="CARS", help="cars with actuators, e.g. 5 or 1,5 (default all)")
@@ -49,11 +67,32 @@ def _add(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--speed-ratio", type=float, default=0.8, help="V_E / U of the field (default 0.8)")
     parser.add_argument("--C_E", "--C-E", type=float, default=0.06, dest="C_E",
                         help="force coefficient C_E (default 0.06)")
+    parser.add_argument("--sensor-noise", metavar="KEY=DENSITY,...",
+                        help="sensor noise densities per sqrt(Hz): stroke [m], velocity [m/s], acceleration "
+                             "[m/s^2] (default stroke=1e-5,velocity=1e-4,acceleration=1e-3)")
+    parser.add_argument("--actuator-lag-hz", type=float, help="first-order lag of every actuator [Hz] (default none)")
+    parser.add_argument("--sensor-lag-hz", type=float, help="first-order lag of every sensor [Hz] (default none)")
+    parser.add_argument("--delay-s", type=float, default=0.0, help="delay of the commands [s] (default 0)")
+    parser.add_argument("--sample-hz", type=float,
+                        help="sample rate of a discrete-time controller [Hz] (default continuous)")
+    parser.add_argument("--saturation", type=float,
+                        help="actuator force saturation [N], checked against the peak force (default 3 x "
+                             "--force-limit)")
+    parser.add_argument("--stroke-limit", type=float, help="stroke clearance [m], checked against the peak stroke")
+    parser.add_argument("--uncertainty", metavar="FIELD=SPREAD,...",
+                        help="relative half-ranges of train fields for the robust-stability check, e.g. "
+                             "rho_car=0.1,k_f=0.2,C_N=0.3")
+    parser.add_argument("--save-controller", metavar="FILE.mat",
+                        help="write the controller and the plant per schedule speed to a .mat file")
     parser.add_argument("--json", action="store_true", help="print JSON")
 
 
 def _speed(value: float) -> str:
     return f"{value:.1f} m/s" if math.isfinite(value) else "none"
+
+
+def _db(value: float) -> str:
+    return f"{value:.2f} dB" if math.isfinite(value) else "inf"
 
 
 def _rms(value: float) -> str:
@@ -64,20 +103,36 @@ def _run(args: argparse.Namespace) -> int:
     params = train_from_args(args)
     field = BuffetingForce(speed_ratio=args.speed_ratio, strouhal=args.strouhal, log_width=args.log_width,
                            C_E=args.C_E)
+    hardware = Hardware(actuator_lag_hz=args.actuator_lag_hz, sensor_lag_hz=args.sensor_lag_hz,
+                        delay_s=args.delay_s, sample_hz=args.sample_hz, saturation_n=args.saturation)
     design = design_active(params, parse_range(args.speeds, "--speeds"), actuators=_cars(args.actuators, "--actuators"),
                            sensors=_cars(args.sensors, "--sensors"),
                            comfort_cars=_cars(args.comfort_cars, "--comfort-cars"), method=args.method,
                            force_limit=args.force_limit, acceleration_scale=args.acceleration_scale,
                            stroke_scale=args.stroke_scale, sigma=args.sigma, field=field,
-                           check_step=args.check_step, critical_scan_max=args.critical_scan_max)
+                           check_step=args.check_step, critical_scan_max=args.critical_scan_max,
+                           sensor_noise=_pairs(args.sensor_noise, "--sensor-noise"), hardware=hardware,
+                           stroke_limit=args.stroke_limit, uncertainty=_pairs(args.uncertainty, "--uncertainty"))
     data = design.to_dict()
     worst = data["closed_loop"]
-    if not design.stable:  # a design that failed its own check: exit 1, saying where
-        print(f"trainss: the closed loop is unstable at {worst['at_speed_mps']:g} m/s (largest Re(s) "
-              f"{worst['max_real_part_per_s']:.3g} 1/s): the design failed its stability check", file=sys.stderr)
+    failures = []
+    if not np.all(design.closed_loop_abscissa < 0):  # a design that failed its own check: exit 1, saying where
+        failures.append(f"the closed loop is unstable at {worst['at_speed_mps']:g} m/s (largest Re(s) "
+                        f"{worst['max_real_part_per_s']:.3g} 1/s): the design failed its stability check")
+    elif design.certificate is not None and not design.certificate.certified:
+        failures.append("the closed loop's stability between the check speeds could not be proved on "
+                        + ", ".join(f"{a:g}-{b:g}" for a, b in design.certificate.failed_mps) + " m/s")
+    failures += design.per_speed.violations()
+    if design.robustness is not None and not design.robustness.robustly_stable:
+        failures.append("the closed loop is unstable at a corner of the parameter uncertainty")
+    if args.save_controller:
+        save_controller(design, args.save_controller)
+    if failures:
+        print("trainss: " + "; ".join(failures), file=sys.stderr)
+    status = 1 if failures else 0
     if args.json:
         print_json(data)
-        return 0 if design.stable else 1
+        return status
     print(f"{design.method.upper()} at U = {params.U:g} m/s; actuators on car(s) "
           f"{', '.join(map(str, design.actuators))}; scheduled on {design.schedule_speeds_mps.size} speeds")
     print("W_d-weighted RMS floor acceleration [m/s^2], passive -> active (ratio)")
@@ -97,7 +152,24 @@ def _run(args: argparse.Namespace) -> int:
     print(f"first critical speed: passive {_speed(design.critical_speed_passive_mps)} "
           f"({design.critical_type_passive}), active {_speed(design.critical_speed_active_mps)} "
           f"({design.critical_type_active}; scanned up to {design.critical_scan_max_mps:g} m/s)")
-    return 0 if design.stable else 1
+    report = design.per_speed
+    print(f"over {report.speeds_mps[0]:g}-{report.speeds_mps[-1]:g} m/s: largest actuator RMS "
+          f"{np.max(report.force_rms_n):.0f} N (limit {report.force_limit_n:g}), largest expected peak "
+          f"{np.max(report.peak_force_n):.0f} N (saturation {report.saturation_n:g}), largest RMS stroke "
+          f"{np.max(report.stroke_rms_m) * 1e3:.3f} mm: {'within' if report.within_limits else 'NOT within'} "
+          "the limits")
+    if design.robustness is not None:
+        r = design.robustness
+        for at in ("actuators", "sensors"):
+            print(f"smallest margins at the {at}: disk {_db(np.nanmin(r.values(at, 'disk_gain_db')))} / "
+                  f"{np.nanmin(r.values(at, 'disk_phase_deg')):.1f} deg, gain {_db(np.min(r.values(at, 'gain_margin_db')))}, "
+                  f"phase {np.min(r.values(at, 'phase_margin_deg')):.1f} deg, delay "
+                  f"{np.min(r.values(at, 'delay_margin_s')) * 1e3:.3g} ms")
+    if design.certificate is not None:
+        c = design.certificate
+        print(f"stability between check speeds: {'proved' if c.certified else 'NOT proved'} over "
+              f"{c.range_mps[0]:g}-{c.range_mps[1]:g} m/s ({c.nodes} eigen-solves)")
+    return status
 
 
 COMMANDS = [Command("design-active", "active lateral suspension (LQG or H-infinity) against tunnel buffeting",
