@@ -1,4 +1,3 @@
-import importlib.util
 import math
 import os
 import subprocess
@@ -11,7 +10,6 @@ import pytest
 from trainss import (BuffetingForce, TravellingForce, buffeting_forces, design_active, lti_response, plant,
                      preset, speed_model, steady_state)
 
-HAS_SLYCOT = importlib.util.find_spec("slycot") is not None
 TWO_CARS = preset("sakuma2008-table2", n_cars=2)
 
 
@@ -49,14 +47,27 @@ def test_closed_loop_meets_the_design_margin_at_grid_speeds_and_is_stable_betwee
         np.testing.assert_allclose(by_hand, linked, rtol=1e-8, atol=1e-8)
 
 
-def test_tail_comfort_improves_within_the_force_limit(lqg):
+def test_tail_comfort_improves_and_the_force_limit_is_checked_at_every_speed(lqg):
     assert np.all(lqg.wd_ratio[1] < 0.5)
     assert np.all(lqg.actuator_rms_n < lqg.force_limit_n)
     # the head car carries no actuator: the tail car's control barely touches it
     assert np.all(np.abs(lqg.wd_ratio[0] - 1) < 0.1)
     data = lqg.to_dict()
-    assert data["within_force_limit"] and data["closed_loop"]["stable"]
+    assert data["closed_loop"]["stable"]
     assert data["cars"][1]["ratio"]["rear"] == pytest.approx(lqg.wd_ratio[1, 2])
+    # the field's force variance grows as U^4: with one force weight the actuators need far more than the
+    # limit at 300 m/s, and the design reports it (the limit was once checked at the design speed only)
+    report = lqg.per_speed
+    force = report.force_rms_n.max(axis=(1, 2))
+    assert np.all(np.diff(force[report.speeds_mps >= 50]) > 0)
+    assert force[report.speeds_mps == 300.0][0] > 4 * lqg.force_limit_n
+    assert not data["within_force_limit"] and not data["within_limits"] and not lqg.within_limits
+    assert any("actuator RMS force exceeds its limit 5000 N" in line and "300" in line
+               for line in data["per_speed"]["violations"])
+    # the report at the design speed is the per-speed report's value there
+    at = list(report.speeds_mps).index(lqg.params.U) if lqg.params.U in report.speeds_mps else None
+    if at is not None:
+        np.testing.assert_allclose(report.force_rms_n[at, 0], lqg.actuator_rms_n[0], rtol=1e-9)
 
 
 def test_critical_speeds_bracket_the_loss_of_stability(lqg):
@@ -65,7 +76,11 @@ def test_critical_speeds_bracket_the_loss_of_stability(lqg):
     assert lqg.critical_type_passive == "divergence" and 300 < passive < 400
     assert active > 300.0  # stable over the scheduled range, gains held above it
     for U, unstable in ((active * (1 - 1e-3), False), (active * (1 + 1e-3), True)):
-        assert (control.poles(lqg.closed_loop(U, "centre")).real.max() >= 0) == unstable
+        assert (control.poles(lqg.closed_loop(U, "centre", hold=True)).real.max() >= 0) == unstable
+    # beyond the designed range the controller is refused unless its hold is asked for
+    with pytest.raises(ValueError, match=r"U = 310.0 is out of range; allowed range \[0, 300\] m/s"):
+        lqg.controller(310.0)
+    assert lqg.controller(310.0, hold=True).nstates == lqg.controller(300.0).nstates
     assert np.max(speed_model(TWO_CARS).eigenvalues([passive * 1.001]).real) > 0
 
 
@@ -95,12 +110,37 @@ def test_time_simulation_of_the_closed_loop_matches_the_spectral_rms(lqg):
         bandwidth = np.trapezoid(psd, spectral.f_hz) ** 2 / np.trapezoid(psd**2, spectral.f_hz)
         relative_sd = 0.5 / math.sqrt(bandwidth * T)
         assert sample == pytest.approx(spectral.rms[i], rel=4 * relative_sd), name
-    assert [lqg.active_wd_rms_mps2[1, 0], lqg.actuator_rms_n[0, 1]] == pytest.approx(
-        [spectral.rms[loop.output_labels.index("a_wd_front[2]")], spectral.rms[loop.output_labels.index("u_rear[2]")]],
-        rel=1e-9)
 
 
-@pytest.mark.skipif(not HAS_SLYCOT, reason="slycot (the control extra) is not installed")
+def test_reported_rms_is_the_field_and_the_sensor_noise_of_an_independent_loop(lqg):
+    # python-control's interconnect of the plant, the controller and a noise input per measurement: the field's
+    # RMS by lti_response, the noise's by its H2 norm; the two are independent, so their variances add
+    from active_routes import field_and_noise_rms
+
+    routes = field_and_noise_rms(lqg, lqg.params.U)
+    for k, point in enumerate(("front", "centre", "rear")):
+        assert np.hypot(*routes[f"a_wd_{point}[2]"]) == pytest.approx(lqg.active_wd_rms_mps2[1, k], rel=1e-6)
+    for k, end in enumerate(("front", "rear")):
+        assert np.hypot(*routes[f"f_{end}[2]"]) == pytest.approx(lqg.actuator_rms_n[0, k], rel=1e-6)
+        assert np.hypot(*routes[f"d_{end}[2]"]) == pytest.approx(lqg.active_stroke_rms_m[1, k], rel=1e-6)
+    # the noise is a visible part of the comfort (the issue's design left it out)
+    assert routes["a_wd_front[2]"][1] > 0.2 * routes["a_wd_front[2]"][0]
+
+
+def test_ten_times_the_sensor_noise_changes_the_reported_rms_as_the_independent_loop_predicts():
+    from active_routes import field_and_noise_rms
+
+    noise = {"stroke": 1e-4, "velocity": 1e-3, "acceleration": 1e-2}
+    loud = design_active(TWO_CARS, speeds=[0.0, 100.0, 200.0], actuators=[2], sensor_noise=noise,
+                         critical_scan_max=300.0, check_step=10.0, robustness=False)
+    routes = field_and_noise_rms(loud, TWO_CARS.U)
+    for k, point in enumerate(("front", "centre", "rear")):
+        assert np.hypot(*routes[f"a_wd_{point}[2]"]) == pytest.approx(loud.active_wd_rms_mps2[1, k], rel=1e-6)
+    # tenfold noise: the noise is now as large as the field's share of the tail car's comfort
+    assert routes["a_wd_rear[2]"][1] > 0.8 * routes["a_wd_rear[2]"][0]
+    assert loud.active_wd_rms_mps2[1, 2] > 2.5 * routes["a_wd_rear[2]"][0] / 1.0 / 1.1
+
+
 def test_hinf_design_is_stable_and_improves_comfort():
     params = preset("sakuma2008-table2", n_cars=1)
     design = design_active(params, speeds=[50.0, 150.0], method="hinf", critical_scan_max=300.0)
@@ -145,7 +185,7 @@ def test_bad_input_is_a_clear_error():
     with pytest.raises(TypeError, match="field"):
         design_active(TWO_CARS, field=TravellingForce(wavelength=30.0))
     with pytest.raises(ValueError, match="U = -1.0 is out of range"):
-        design_active(TWO_CARS, speeds=[100.0], critical_scan_max=200.0).controller(-1.0)
+        design_active(TWO_CARS, speeds=[100.0], critical_scan_max=200.0, robustness=False).controller(-1.0)
     with pytest.raises(ValueError, match="inputs must include Fy"):
         lti_response(plant(TWO_CARS, inputs="actuators"), TWO_CARS)
     with pytest.raises(ValueError, match="not stable"):
@@ -157,11 +197,18 @@ def test_cli_design_active_prints_json_and_rejects_bad_cars(capsys):
 
     from trainss.cli import main
 
-    assert main(["design-active", "--set", "n_cars=2", "--actuators", "2", "--speeds", "0:200:100",
+    assert main(["design-active", "--set", "n_cars=2", "--actuators", "2", "--speeds", "0:100:50",
                  "--critical-scan-max", "300", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["actuators"][0]["car"] == 2 and data["closed_loop"]["stable"]
-    assert data["cars"][1]["ratio"]["rear"] < 0.5 and data["within_force_limit"]
+    assert data["cars"][1]["ratio"]["rear"] < 0.5 and data["within_force_limit"] and data["within_limits"]
+    assert data["margins"]["positive_margins"] and data["certificate"]["certified"]
+    # up to 200 m/s the actuators need more than the limit: exit 1, saying where, with the JSON still printed
+    assert main(["design-active", "--set", "n_cars=2", "--actuators", "2", "--speeds", "0:200:100",
+                 "--critical-scan-max", "300", "--json"]) == 1
+    out, err = capsys.readouterr()
+    assert not json.loads(out)["within_force_limit"]
+    assert err.startswith("trainss: actuator RMS force exceeds its limit 5000 N at ") and "200" in err
     assert main(["design-active", "--set", "n_cars=2", "--actuators", "3"]) == 2
     assert "actuators entry = 3 is out of range" in capsys.readouterr().err
     assert main(["design-active", "--actuators", "one"]) == 2
@@ -188,16 +235,18 @@ def test_lti_response_agrees_with_buffeting_response_for_the_train():
 
 
 def test_the_active_analysis_runs_on_the_base_install_without_slycot(tmp_path):
-    """`trainss reproduce` must pass on `pip install -e .` alone: without slycot the active analysis
-    reports its LQG designs and says the H-infinity one was not run (it once failed the whole job)."""
+    """`trainss reproduce` must pass on `pip install -e .` alone: the H-infinity synthesis no longer needs
+    slycot (its own Riccati tests), the MIMO disk margins do (mu's bound), and say so."""
     script = ("import sys; sys.modules['slycot'] = None\n"
               "from trainss.analyses import active_table2\n"
               f"rows = active_table2.run({str(tmp_path)!r}, fast=True)\n"
-              "print('|'.join(f'{r.quantity}={r.value}' for r in rows if r.quantity.startswith('H-inf')))\n")
-    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300,
+              "print('|'.join(f'{r.quantity}={r.value}' for r in rows if r.quantity.startswith('H-inf')))\n"
+              "print(all(r.passed is not False for r in rows if getattr(r, 'kind', '') == 'verification'))\n")
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=900,
                           env={**os.environ, "OPENBLAS_NUM_THREADS": "1", "MPLBACKEND": "Agg"})
     assert done.returncode == 0, done.stderr[-2000:]
-    assert done.stdout.strip() == "H-inf, tail car=not run: slycot is not installed"
+    hinf = done.stdout.strip().splitlines()[0]
+    assert "H-inf, tail car: largest actuator RMS force=" in hinf and "not run" not in hinf
     assert (tmp_path / "active.png").stat().st_size > 0
 
 

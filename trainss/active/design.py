@@ -52,7 +52,7 @@ from ..stability import onsets
 from .certificate import Certificate, certify
 from .disturbance import disturbance_model
 from .layout import DESIGN_SCALE, Layout, Weights, cars, sensor_noise as noise_densities, weight
-from .loops import Hardware, PlantPolynomial, loop_plant
+from .loops import Hardware, PlantPolynomial, applied, loop_plant
 from .lqg import noise_intensity
 from .robustness import RobustnessReport, margins_at
 from .schedule import Schedule, plant_builder, setting
@@ -224,7 +224,7 @@ class ActiveDesign:
         outputs : str or iterable of str
             Output groups of the train (see `trainss.plant`), every car; the
             commands ``u_front[j]``, ``u_rear[j]`` (N) follow them, and the
-            applied forces ``u_front[j].force``, ... when the actuators have
+            applied forces ``f_front[j]``, ``f_rear[j]`` when the actuators have
             dynamics or a delay.
         hold : bool
             Beyond the range, hold the design of its nearer end.
@@ -268,7 +268,7 @@ class ActiveDesign:
         if applied:
             C_rows.append(np.hstack([p.C_z[n_train:], p.D_zu[n_train:] @ C_k]))
             D_rows.append(p.D_zF[n_train:])
-            names += [f"{n}.force" for n in layout.actuator_names]
+            names += [applied(n) for n in layout.actuator_names]
         return control.ss(A, B, np.vstack(C_rows), np.vstack(D_rows), inputs=layout.forces, outputs=names,
                           name="closed loop", params={"U": float(U), "train": self.params})
 
@@ -455,7 +455,7 @@ def _per_speed(schedule: Schedule, params: TrainParameters, field: BuffetingForc
     force, crest, stroke, stroke_crest = (np.full(shape, math.inf) for _ in range(4))
     comfort = np.full((speeds.size, n_c, 3), math.inf)
     share = np.full(speeds.size, math.nan)
-    names = layout.accelerations(weighted=True) + layout.strokes + [f"{n}.force" for n in layout.actuator_names]
+    names = layout.accelerations(weighted=True) + layout.strokes + [applied(n) for n in layout.actuator_names]
     for i, U in enumerate(speeds):
         stats = _statistics(schedule, params, field, float(U), schedule.setting.analysis_plant)
         if stats is None:
@@ -503,8 +503,8 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
                   field: BuffetingForce | None = None, check_step: float = 2.0,
                   critical_scan_max: float | None = None, hardware: Hardware | None = None,
                   stroke_limit: float | None = None, peak_duration_s: float = 600.0,
-                  uncertainty: dict | None = None, robustness: bool = True, certify_range: bool = True
-                  ) -> ActiveDesign:
+                  uncertainty: dict | None = None, robustness: bool = True, certify_range: bool = True,
+                  meet_limits: bool = False) -> ActiveDesign:
     """Design an active lateral suspension, scheduled on the speed.
 
     Parameters
@@ -572,6 +572,14 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
     certify_range : bool
         Prove stability between the check speeds (`trainss.active.certificate`;
         default True).
+    meet_limits : bool
+        LQG only: at each schedule speed where the design's actuator RMS
+        force exceeds ``force_limit`` or its expected peak the saturation
+        (true field and noise), weigh the force more (its scale cut by a
+        bisected factor, down to 1e-4) until both hold, with 3 % to spare for
+        the interpolation between speeds (default False: the limits are
+        checked and reported, not met by design). The factors are in
+        ``schedule.to_dict()``.
 
     Returns
     -------
@@ -621,6 +629,9 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
                                                                    low_open=True, high=1e3, unit="m")
     duration = real_scalar("peak_duration_s", peak_duration_s, low=1.0, high=1e6, unit="s")
     spreads = _uncertainty(uncertainty)
+    if meet_limits and method != "lqg":
+        raise InputError(f"meet_limits = True is for method='lqg'; method = {method!r} (skyhook meets the force "
+                         "limit by its tuning)")
     check_count = (hi - lo) / step + grid.size + 1
     if check_count > _MAX_CHECK_SPEEDS:
         raise InputError(f"check_step = {check_step!r} m/s gives {check_count:.3g} check speeds over "
@@ -641,6 +652,9 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
     positive = np.concatenate([grid[grid > 0], [U_design]])
     lowest = float(np.min(positive))
     s = setting(method, family, layout, weights, hardware_, disturbance, lowest, span=max(hi, 1.0))
+    saturation = hardware_.saturation_n or _SATURATION_FACTOR * float(force_limit)
+    if meet_limits:
+        s = dataclasses.replace(s, limits=(params, field_, float(force_limit), saturation, duration))
     tuning = None
     if method == "skyhook":
         from .tuning import tune_skyhook
@@ -676,12 +690,11 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
     every_car = plant_builder(family, layout, hardware_, weighted=True, every_car=True,
                               delay_s=0.0 if hardware_.sampled else hardware_.delay_s)
     stats = _statistics(schedule, params, field_, U_design, every_car)
-    names = stems["a"] + stems["d"] + [f"{a}.force" for a in layout.actuator_names]
+    names = stems["a"] + stems["d"] + [applied(a) for a in layout.actuator_names]
     active_rms = np.full(len(names), math.inf) if stats is None else np.array([stats.value(m) for m in names])
     split = 3 * n
 
     report_speeds = _report_speeds(schedule)
-    saturation = hardware_.saturation_n or _SATURATION_FACTOR * float(force_limit)
     per_speed = _per_speed(schedule, params, field_, report_speeds, float(force_limit), saturation, clearance, duration)
     robust = _robustness(schedule, params, report_speeds, spreads) if robustness and np.all(closed < 0) else None
 

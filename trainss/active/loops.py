@@ -32,7 +32,7 @@ from ..errors import InputError, InputTypeError, RunError
 from .._checks import positive_int, real_scalar
 
 __all__ = ["Hardware", "LoopPlant", "PlantPolynomial", "DiscretePlant", "discretise", "hold_integrals", "place",
-           "delay_split", "siso_realisation", "loop_plant"]
+           "delay_split", "siso_realisation", "loop_plant", "applied"]
 
 _DC_GAIN_RTOL = 1e-6
 _MAX_PADE = 10
@@ -211,7 +211,7 @@ class LoopPlant:
     x' = A x + B_F F + B_u u, z = C_z x + D_zF F + D_zu u,
     y = C_y x + D_yF F + D_yu u: F the field's generalized forces, u the
     commands, z the performance signals (train outputs, then the applied
-    forces ``<actuator>.force``), y the measurements after the sensors.
+    forces ``f_front[j]``, ... named by `applied`), y the measurements after the sensors.
     """
 
     A: np.ndarray
@@ -231,7 +231,8 @@ class LoopPlant:
     MATRICES = ("A", "B_F", "B_u", "C_z", "D_zF", "D_zu", "C_y", "D_yF", "D_yu")
 
     def system(self, name: str = "train with hardware", U: float | None = None) -> control.StateSpace:
-        """The plant as one `control.StateSpace` (inputs F then u; outputs z then y).
+        """The plant as one `control.StateSpace` (inputs F then u; outputs z then y; z's measured signals
+        only once, as measurements).
 
         Parameters
         ----------
@@ -244,12 +245,19 @@ class LoopPlant:
         -------
         control.StateSpace
         """
+        # a performance signal that is also measured (a stroke) is given once, as the measurement
+        kept = [i for i, z in enumerate(self.performance) if z not in self.measurements]
         B = np.hstack([self.B_F, self.B_u])
-        C = np.vstack([self.C_z, self.C_y])
-        D = np.block([[self.D_zF, self.D_zu], [self.D_yF, self.D_yu]])
+        C = np.vstack([self.C_z[kept], self.C_y])
+        D = np.block([[self.D_zF[kept], self.D_zu[kept]], [self.D_yF, self.D_yu]])
         return control.ss(self.A, B, C, D, inputs=list(self.forces + self.commands),
-                          outputs=list(self.performance + self.measurements), name=name,
+                          outputs=[self.performance[i] for i in kept] + list(self.measurements), name=name,
                           params={} if U is None else {"U": float(U)})
+
+
+def applied(command: str) -> str:
+    """The name of the force an actuator applies for the command ``u_<end>[j]``: ``f_<end>[j]``."""
+    return "f" + command[1:] if command.startswith("u") else f"f_{command}"
 
 
 def loop_plant(train: control.StateSpace, forces: list[str], actuators: list[str], performance: list[str],
@@ -286,7 +294,7 @@ def loop_plant(train: control.StateSpace, forces: list[str], actuators: list[str
     D_zu = np.vstack([D_pu @ D_in, D_in])
     C_y = np.hstack([D_s @ C_m, D_s @ D_mu @ C_in, C_s])
     return LoopPlant(A=A, B_F=B_F, B_u=B_u, C_z=C_z, D_zF=D_zF, D_zu=D_zu, C_y=C_y, D_yF=D_s @ D_mF,
-                     D_yu=D_s @ D_mu @ D_in, performance=tuple(performance) + tuple(f"{n}.force" for n in actuators),
+                     D_yu=D_s @ D_mu @ D_in, performance=tuple(performance) + tuple(applied(n) for n in actuators),
                      measurements=tuple(measurements), forces=tuple(forces), commands=tuple(actuators))
 
 

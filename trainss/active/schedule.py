@@ -35,12 +35,16 @@ from .design_model import DesignModel, design_model, sampled_model
 from .disturbance import Disturbance
 from .hinf import GeneralizedPlant, hinf_norm, hinf_synthesis
 from .layout import DESIGN_SCALE, Layout, Weights
-from .loops import Hardware, LoopPlant, PlantPolynomial, discretise, loop_plant
+from .loops import Hardware, LoopPlant, PlantPolynomial, applied, discretise, loop_plant
 from .lqg import lqg_gains, noise_intensity, observer_controller, require_reachable, sampled_lqg_gains
+from .statistics import crest_factor, loop_statistics
 
-__all__ = ["Schedule", "Setting", "setting", "plant_builder", "close", "RULES"]
+__all__ = ["Schedule", "Setting", "setting", "plant_builder", "close", "to_si", "RULES"]
 
 RULES = {"lqg": "linear", "hinf": "nearest", "skyhook": "constant"}
+_LIMIT_SHARE = 0.97        # a design meets the limits with this share of them: the rule between speeds may add some
+_SMALLEST_FACTOR = 1e-4    # the force scale is cut by at most this factor to meet the limits
+_FACTOR_STEPS = 12
 
 
 @dataclass(frozen=True, eq=False)
@@ -58,9 +62,11 @@ class Setting:
     loop_plant_polynomial: PlantPolynomial  # SI, the loop: the comfort cars' floor accelerations and the strokes
     analysis_plant: PlantPolynomial  # SI, with the comfort cars' W_d-weighted floor accelerations (statistics)
     fixed: tuple | None = None  # a fixed-structure controller (scaled units), for the "constant" rule
+    limits: tuple | None = None  # (params, field, force limit N, saturation N, peak duration s): meet them per speed
 
-    def design_model(self, U: float) -> DesignModel:
-        return design_model(self.design_plant(U), self.disturbance, U, self.lowest, self.layout, self.weights)
+    def design_model(self, U: float, weights: Weights | None = None) -> DesignModel:
+        return design_model(self.design_plant(U), self.disturbance, U, self.lowest, self.layout,
+                            self.weights if weights is None else weights)
 
 
 def plant_builder(family: SpeedModel, layout: Layout, hardware: Hardware, *, weighted: bool = False, scale=None,
@@ -113,16 +119,65 @@ def _generalized(model: DesignModel, layout: Layout, sigma: float) -> Generalize
                             D22=model.D_m)
 
 
+def to_si(controller: tuple) -> tuple:
+    """A controller in the design's units (mm, mm/s, mm/s^2 in; kN out) in SI (m, m/s, m/s^2 in; N out)."""
+    A_k, B_k, C_k, D_k = controller[:4]
+    return (A_k, B_k / DESIGN_SCALE.length, DESIGN_SCALE.force * C_k,
+            DESIGN_SCALE.force / DESIGN_SCALE.length * D_k)
+
+
+def _lqg_at(s: Setting, U: float, weights: Weights):
+    """(K, L) and the controller (design units) of the LQG design at U."""
+    model = s.design_model(U, weights)
+    if s.hardware.sampled:
+        sampled = sampled_model(model, s.hardware.dt, s.hardware.delay_s)
+        K, L = sampled_lqg_gains(sampled, s.layout, weights)
+        plant = sampled.plant
+        return (K, L), observer_controller(plant.Phi, plant.Gamma, plant.C, plant.D, K, L)
+    K, L = lqg_gains(model, s.layout, weights)
+    return (K, L), observer_controller(model.A, model.B_u, model.C_m, model.D_m, K, L)
+
+
+def _within_limits(s: Setting, U: float, controller: tuple) -> bool:
+    """Every actuator's RMS force within the limit and its expected peak within the saturation, at U."""
+    params, field, limit, saturation, duration = s.limits
+    stats = loop_statistics(s.analysis_plant(U), to_si(controller), params.replace(U=U), field,
+                            noise_intensity(s.layout) * DESIGN_SCALE.length**2, dt=s.hardware.dt,
+                            delay_s=s.hardware.delay_s)
+    rows = [stats.outputs.index(applied(name)) for name in s.layout.actuator_names]
+    rms = stats.rms[rows]
+    peaks = crest_factor(stats.zero_crossing_hz[rows], duration) * rms
+    return bool(np.all(rms <= _LIMIT_SHARE * limit) and np.all(peaks <= _LIMIT_SHARE * saturation))
+
+
+def _limited_lqg(s: Setting, U: float):
+    """The LQG design at U with the force weight raised (bisected in log) until the limits are met."""
+    gains, controller = _lqg_at(s, U, s.weights)
+    if _within_limits(s, U, controller):
+        return gains, 1.0
+    lo, hi = _SMALLEST_FACTOR, 1.0     # factor on the force scale: lo meets the limits, hi does not
+    low_gains, low_controller = _lqg_at(s, U, dataclasses.replace(s.weights, force=s.weights.force * lo))
+    if not _within_limits(s, U, low_controller):
+        return low_gains, lo           # the limits cannot be met here: the report says so
+    for _ in range(_FACTOR_STEPS):
+        mid = math.sqrt(lo * hi)
+        trial = _lqg_at(s, U, dataclasses.replace(s.weights, force=s.weights.force * mid))
+        if _within_limits(s, U, trial[1]):
+            lo, low_gains = mid, trial[0]
+        else:
+            hi = mid
+    return low_gains, lo
+
+
 def _designed(s: Setting, U: float):
-    """The design at one schedule speed, scaled units: (K, L) for LQG, (A_k, B_k, C_k, D_k, info) for H-inf."""
+    """The design at one schedule speed, scaled units: (K, L) for LQG, (A_k, B_k, C_k, D_k, info) for H-inf;
+    and the factor its force scale was multiplied by to meet the limits (1 without)."""
     model = s.design_model(U)
     require_reachable(model, s.layout, s.weights.sigma, U)
     try:
-        if s.method == "lqg" and s.hardware.sampled:
-            return sampled_lqg_gains(sampled_model(model, s.hardware.dt, s.hardware.delay_s), s.layout, s.weights)
-        K, L = lqg_gains(model, s.layout, s.weights)
         if s.method == "lqg":
-            return K, L
+            return _limited_lqg(s, U) if s.limits is not None else (_lqg_at(s, U, s.weights)[0], 1.0)
+        K, L = lqg_gains(model, s.layout, s.weights)
         generalized = _generalized(model, s.layout, s.weights.sigma)
         # the LQG loop (stabilizing for the shifted plant too) gives a gamma known to be reachable
         A_k, B_k, C_k, _ = observer_controller(model.A, model.B_u, model.C_m, model.D_m, K, L)
@@ -142,7 +197,7 @@ def _designed(s: Setting, U: float):
         controller = (A_d, B_d) + controller[2:]
     info = {"gamma_optimal": solution.gamma_opt, "gamma": solution.gamma, "achieved_norm": solution.achieved,
             "lqg_norm": start, "bracket": solution.bracket, "riccati_tests": solution.steps}
-    return controller + (info,)
+    return controller + (info,), 1.0
 
 
 def _zoh_controller(controller, dt: float):
@@ -200,6 +255,7 @@ class Schedule:
     designs: tuple
     range_mps: tuple[float, float]
     tabulated: tuple = ()  # sampled LQG: the controller matrices at each schedule speed (scaled units)
+    force_factors: tuple = ()  # the factor on the force scale at each schedule speed (limits met; else 1)
 
     @property
     def method(self) -> str:
@@ -233,10 +289,11 @@ class Schedule:
             speeds = np.unique(np.concatenate([self.speeds_mps, np.asarray(list(speeds), dtype=float)]))
             return dataclasses.replace(self, speeds_mps=speeds)
         new = [float(U) for U in np.unique(np.asarray(list(speeds), dtype=float)) if U not in self.speeds_mps]
-        merged = dict(zip(self.speeds_mps.tolist(), self.designs))
+        merged = dict(zip(self.speeds_mps.tolist(), zip(self.designs, self.force_factors)))
         merged.update({U: _designed(self.setting, U) for U in new})
         order = sorted(merged)
-        out = dataclasses.replace(self, speeds_mps=np.array(order), designs=tuple(merged[U] for U in order))
+        out = dataclasses.replace(self, speeds_mps=np.array(order), designs=tuple(merged[U][0] for U in order),
+                                  force_factors=tuple(merged[U][1] for U in order))
         if self.method == "lqg" and self.setting.hardware.sampled:
             # the table's entries at design speeds do not change; the range's start holds the lowest design's
             known = dict(zip(self.table_speeds().tolist(), self.tabulated)) if self.tabulated else {}
@@ -292,10 +349,7 @@ class Schedule:
 
     def controller_matrices(self, U: float, hold: bool = False, near: float | None = None) -> tuple:
         """(A_k, B_k, C_k, D_k) at U in SI: inputs m, m/s, m/s^2; outputs N (``near``: `scaled_controller`)."""
-        A_k, B_k, C_k, D_k = self.scaled_controller(self._check(U, hold), near)
-        # measurements m (m/s, m/s^2) -> mm; commands kN -> N
-        return (A_k, B_k / DESIGN_SCALE.length, DESIGN_SCALE.force * C_k,
-                DESIGN_SCALE.force / DESIGN_SCALE.length * D_k)
+        return to_si(self.scaled_controller(self._check(U, hold), near))
 
     def controller(self, U: float, hold: bool = False) -> control.StateSpace:
         """The controller at speed U, SI units.
@@ -386,7 +440,7 @@ class Schedule:
         control.StateSpace
             Inputs: the generalized forces ``Fy[j]``, ``Mz[j]`` and the
             commands; outputs: the comfort cars' W_d-weighted floor accelerations, the
-            actuated strokes, the applied forces (``<command>.force``) and the
+            actuated strokes, the applied forces (``f_front[j]``, ...) and the
             measurements (after the sensors). With a delay, its Pade
             approximant (a sampled loop takes it exactly, `discretise`).
 
@@ -435,6 +489,8 @@ class Schedule:
         out = {"method": self.method, "rule": self.rule, "speeds_mps": self.speeds_mps.tolist(),
                "range_mps": list(self.range_mps), "dt_s": self.dt, "measurements": self.measurements,
                "commands": self.commands}
+        if any(factor != 1.0 for factor in self.force_factors):
+            out["force_scale_factors"] = list(self.force_factors)
         if self.method == "hinf":
             out["hinf"] = [{key: (list(value) if isinstance(value, tuple) else value)
                             for key, value in design[4].items()} for design in self.designs]

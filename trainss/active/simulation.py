@@ -54,7 +54,7 @@ class ScheduleSimulation:
     outputs : list of str
         The recorded signals: the comfort cars' W_d-weighted floor
         accelerations, the actuated strokes, the applied forces
-        (``<command>.force``), then the commands.
+        (``f_front[j]``, ...), then the commands.
     values : ndarray, (n_outputs, n_t)
         The signals, SI.
     """
