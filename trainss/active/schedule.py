@@ -39,7 +39,7 @@ from .loops import Hardware, LoopPlant, PlantPolynomial, applied, discretise, lo
 from .lqg import lqg_gains, noise_intensity, observer_controller, require_reachable, sampled_lqg_gains
 from .statistics import crest_factor, loop_statistics
 
-__all__ = ["Schedule", "Setting", "setting", "plant_builder", "close", "to_si", "RULES"]
+__all__ = ["Schedule", "Setting", "setting", "plant_builder", "close", "to_si", "generalized_plant", "RULES"]
 
 RULES = {"lqg": "linear", "hinf": "nearest", "skyhook": "constant"}
 _LIMIT_SHARE = 0.97        # a design meets the limits with this share of them: the rule between speeds may add some
@@ -111,7 +111,8 @@ def setting(method: str, family: SpeedModel, layout: Layout, weights: Weights, h
                    analysis_plant=analysis)
 
 
-def _generalized(model: DesignModel, layout: Layout, sigma: float) -> GeneralizedPlant:
+def generalized_plant(model: DesignModel, layout: Layout, sigma: float) -> GeneralizedPlant:
+    """The sigma-shifted H-infinity problem of a design model: w = (the filters' noise, the sensor noise)."""
     n, n_y = model.A.shape[0], model.C_m.shape[0]
     return GeneralizedPlant(A=model.A + sigma * np.eye(n), B1=np.hstack([model.G, np.zeros((n, n_y))]),
                             B2=model.B_u, C1=model.C_z, C2=model.C_m, D12=model.D_z,
@@ -178,7 +179,7 @@ def _designed(s: Setting, U: float):
         if s.method == "lqg":
             return _limited_lqg(s, U) if s.limits is not None else (_lqg_at(s, U, s.weights)[0], 1.0)
         K, L = lqg_gains(model, s.layout, s.weights)
-        generalized = _generalized(model, s.layout, s.weights.sigma)
+        generalized = generalized_plant(model, s.layout, s.weights.sigma)
         # the LQG loop (stabilizing for the shifted plant too) gives a gamma known to be reachable
         A_k, B_k, C_k, _ = observer_controller(model.A, model.B_u, model.C_m, model.D_m, K, L)
         start = hinf_norm(*generalized.closed_loop((A_k + s.weights.sigma * np.eye(A_k.shape[0]), B_k, C_k)))[0]
