@@ -33,6 +33,7 @@ def _closed_loop_by_hand(design, U):
     return np.block([[A, B_u @ C_k], [B_k @ C_y, A_k + B_k @ D_yu @ C_k]])
 
 
+@pytest.mark.slow
 def test_closed_loop_meets_the_design_margin_at_grid_speeds_and_is_stable_between(lqg):
     # at every grid speed every pole has Re(s) <= -sigma (the sigma-shifted Riccati equations)
     for U in lqg.schedule_speeds_mps:
@@ -127,20 +128,25 @@ def test_reported_rms_is_the_field_and_the_sensor_noise_of_an_independent_loop(l
     assert routes["a_wd_front[2]"][1] > 0.2 * routes["a_wd_front[2]"][0]
 
 
-def test_ten_times_the_sensor_noise_changes_the_reported_rms_as_the_independent_loop_predicts():
+def test_ten_times_the_sensor_noise_changes_the_reported_rms_as_the_independent_loop_predicts(lqg):
     from active_routes import field_and_noise_rms
 
     noise = {"stroke": 1e-4, "velocity": 1e-3, "acceleration": 1e-2}
     loud = design_active(TWO_CARS, speeds=[0.0, 100.0, 200.0], actuators=[2], sensor_noise=noise,
                          critical_scan_max=300.0, check_step=10.0, robustness=False)
-    routes = field_and_noise_rms(loud, TWO_CARS.U)
+    quiet, noisy = field_and_noise_rms(lqg, TWO_CARS.U), field_and_noise_rms(loud, TWO_CARS.U)
     for k, point in enumerate(("front", "centre", "rear")):
-        assert np.hypot(*routes[f"a_wd_{point}[2]"]) == pytest.approx(loud.active_wd_rms_mps2[1, k], rel=1e-6)
+        name = f"a_wd_{point}[2]"
+        assert np.hypot(*noisy[name]) == pytest.approx(loud.active_wd_rms_mps2[1, k], rel=1e-6)
+        # the reported comfort grows with the noise as the independent loops' does (a factor near 3 here)
+        predicted = np.hypot(*noisy[name]) / np.hypot(*quiet[name])
+        assert loud.active_wd_rms_mps2[1, k] / lqg.active_wd_rms_mps2[1, k] == pytest.approx(predicted, rel=1e-6)
+        assert predicted > 1.5
     # tenfold noise: the noise is now as large as the field's share of the tail car's comfort
-    assert routes["a_wd_rear[2]"][1] > 0.8 * routes["a_wd_rear[2]"][0]
-    assert loud.active_wd_rms_mps2[1, 2] > 2.5 * routes["a_wd_rear[2]"][0] / 1.0 / 1.1
+    assert noisy["a_wd_rear[2]"][1] > 0.8 * noisy["a_wd_rear[2]"][0]
 
 
+@pytest.mark.slow
 def test_hinf_design_is_stable_and_improves_comfort():
     params = preset("sakuma2008-table2", n_cars=1)
     design = design_active(params, speeds=[50.0, 150.0], method="hinf", critical_scan_max=300.0)
@@ -192,6 +198,7 @@ def test_bad_input_is_a_clear_error():
         lti_response(plant(TWO_CARS.replace(U=450.0)), TWO_CARS)
 
 
+@pytest.mark.slow
 def test_cli_design_active_prints_json_and_rejects_bad_cars(capsys):
     import json
 
@@ -234,6 +241,7 @@ def test_lti_response_agrees_with_buffeting_response_for_the_train():
         np.testing.assert_allclose(ours.rms[6:].reshape(3, 3), theirs.a_wd_rms_mps2[0], rtol=1e-6)
 
 
+@pytest.mark.slow
 def test_the_active_analysis_runs_on_the_base_install_without_slycot(tmp_path):
     """`trainss reproduce` must pass on `pip install -e .` alone: the H-infinity synthesis no longer needs
     slycot (its own Riccati tests), the MIMO disk margins do (mu's bound), and say so."""
@@ -241,19 +249,21 @@ def test_the_active_analysis_runs_on_the_base_install_without_slycot(tmp_path):
               "from trainss.analyses import active_table2\n"
               f"rows = active_table2.run({str(tmp_path)!r}, fast=True)\n"
               "print('|'.join(f'{r.quantity}={r.value}' for r in rows if r.quantity.startswith('H-inf')))\n"
-              "print(all(r.passed is not False for r in rows if getattr(r, 'kind', '') == 'verification'))\n")
+              "print(all(r.agreement() != 'fail' for r in rows))\n")
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=900,
                           env={**os.environ, "OPENBLAS_NUM_THREADS": "1", "MPLBACKEND": "Agg"})
     assert done.returncode == 0, done.stderr[-2000:]
-    hinf = done.stdout.strip().splitlines()[0]
+    hinf, verdicts = done.stdout.strip().splitlines()[-2:]
     assert "H-inf, tail car: largest actuator RMS force=" in hinf and "not run" not in hinf
+    assert verdicts == "True"
     assert (tmp_path / "active.png").stat().st_size > 0
 
 
+@pytest.mark.slow
 def test_the_modal_frequency_response_equals_direct_solves_across_frequency_blocks():
     # 80 outputs x 300 states: the modal products run on blocks of 87 frequencies, so 100 frequencies
     # take two blocks; every frequency must equal C (i omega - A)^-1 B + D solved directly
-    from trainss.buffeting import _frequency_response
+    from trainss.lti import _frequency_response
     rng = np.random.default_rng(3)
     n, n_out, n_in = 300, 80, 4
     A = rng.normal(size=(n, n)) / np.sqrt(n) - 2.0 * np.eye(n)

@@ -35,7 +35,7 @@ from ._validity import end_excursion, tunnel_clearance, validity_warning
 from ._limits import MAX_PHASE, require_points
 from .errors import InputError
 from .forcing import TravellingForce, entry_times, force_signals, generalized_forces
-from .model import assemble, first_order
+from .model import CoordinateLayout, assemble, coordinate_layout, first_order
 from .parameters import TrainParameters
 from .plant import input_names, plant, state_names
 from .solvers import SINUSOIDAL_METHODS, harmonic_response, integrate, integrate_sinusoidal
@@ -152,7 +152,8 @@ class SteadyState:
 
     ``q_hat`` (n_speeds, 2N) holds the complex amplitudes of
     (y_1, alpha_1, ..., y_N, alpha_N) in m and rad, with
-    q(t) = Re(q_hat exp(i omega t)). ``clearance_m`` is the tunnel clearance
+    q(t) = Re(q_hat exp(i omega t)); for a bogie train, of every coordinate
+    of its ``layout`` (`trainss.model.CoordinateLayout`: roll, bogie frames). ``clearance_m`` is the tunnel clearance
     R* - a (inf in open air); `warning` says when the motion leaves the
     linear model's range (larger than the clearance, or a yaw beyond
     `trainss._validity.SMALL_ANGLE_RAD`).
@@ -166,13 +167,15 @@ class SteadyState:
     wavelength : float
         Force wavelength lambda_E, m.
     q_hat : ndarray
-        Complex amplitudes (n_speeds, 2N), m and rad.
+        Complex amplitudes (n_speeds, n coordinates), m and rad.
     car_length : ndarray
         Length of each car, m.
     car_centres : ndarray
         Distance of each car's centre from the head, m.
     clearance_m : float
         Tunnel clearance R* - a, m (inf in open air).
+    layout : CoordinateLayout or None
+        The coordinates of ``q_hat`` (None: the paper's (y_j, alpha_j)).
 
     Examples
     --------
@@ -191,20 +194,36 @@ class SteadyState:
     car_length: np.ndarray
     car_centres: np.ndarray
     clearance_m: float = math.inf
+    layout: CoordinateLayout | None = None
 
     @property
     def n_cars(self) -> int:
-        return self.q_hat.shape[1] // 2
+        return self.q_hat.shape[1] // 2 if self.layout is None else self.layout.n_cars
 
     @property
     def y_hat(self) -> np.ndarray:
-        """Complex lateral amplitudes, m, shape (n_speeds, N)."""
-        return self.q_hat[:, 0::2]
+        """Complex lateral amplitudes of the cars' centres of gravity, m, shape (n_speeds, N)."""
+        return self.q_hat[:, 0::2] if self.layout is None else self.q_hat[:, self.layout.y]
 
     @property
     def alpha_hat(self) -> np.ndarray:
         """Complex yaw amplitudes, rad, shape (n_speeds, N)."""
-        return self.q_hat[:, 1::2]
+        return self.q_hat[:, 1::2] if self.layout is None else self.q_hat[:, self.layout.alpha]
+
+    @property
+    def phi_hat(self) -> np.ndarray:
+        """Complex roll amplitudes, rad, shape (n_speeds, N) (zero without roll: the paper's car).
+
+        Examples
+        --------
+        >>> from trainss import BogieTrainParameters, TravellingForce, steady_state
+        >>> ss = steady_state(BogieTrainParameters(n_cars=2, U=50.0, rho_f=1.23), TravellingForce(wavelength=40.0))
+        >>> bool(abs(ss.phi_hat).max() > 0), ss.q_hat.shape
+        (True, (1, 14))
+        """
+        if self.layout is None or self.layout.phi is None:
+            return np.zeros_like(self.y_hat)
+        return self.q_hat[:, self.layout.phi]
 
     @property
     def y_amplitude(self) -> np.ndarray:
@@ -478,8 +497,9 @@ def steady_state(params: TrainParameters, force: TravellingForce, speeds: Any = 
 
     Parameters
     ----------
-    params : TrainParameters
-        The train.
+    params : TrainParameters or BogieTrainParameters
+        The train (the force's generalized forces Fy, Mz act on a bogie
+        train's bodies through `trainss.model.force_input`).
     force : TravellingForce
         The force; its wavelength is used with every speed.
     speeds : array_like, optional
@@ -499,11 +519,11 @@ def steady_state(params: TrainParameters, force: TravellingForce, speeds: Any = 
     force = force.resolve(params)
     speeds = np.array([force.speed]) if speeds is None else force_speeds("speeds", speeds)
     omega = _force_omega(speeds, force.wavelength)
-    q_hat = _resonant_response(assemble(params, without=without, sparse=True), omega,
-                               generalized_forces(params, force))
+    mats = assemble(params, without=without, sparse=True)
+    q_hat = _resonant_response(mats, omega, generalized_forces(params, force))
     return SteadyState(speeds=speeds, omega=omega, wavelength=force.wavelength, q_hat=q_hat,
                        car_length=params.per_car("car_length"), car_centres=params.car_centres(),
-                       clearance_m=tunnel_clearance(params))
+                       clearance_m=tunnel_clearance(params), layout=mats.layout)
 
 
 def paper_time_step(params: TrainParameters, k0: float | None = None) -> float:
@@ -589,8 +609,9 @@ def simulate(params: TrainParameters, force: TravellingForce, timepts: Any, meth
     Returns
     -------
     control.TimeResponseData
-        Outputs ``y[j]`` (m), ``alpha[j]`` (rad); states as `trainss.plant`;
-        inputs ``Fy[j]`` (N), ``Mz[j]`` (N m).
+        Outputs ``y[j]`` (m), ``alpha[j]`` (rad) (a bogie train's outputs are
+        all its coordinates: also ``phi[j]``, ``y_b[i]``, ``psi_b[i]``); states
+        as `trainss.plant`; inputs ``Fy[j]`` (N), ``Mz[j]`` (N m).
 
     Examples
     --------
@@ -623,11 +644,11 @@ def simulate(params: TrainParameters, force: TravellingForce, timepts: Any, meth
         sys = plant(params, without=without)
         states = integrate_sinusoidal(sys.A, sys.B, generalized_forces(params, force), [force.omega], timepts,
                                       starts=starts, method=method, dt=dt)[0]
-    n = params.n_cars
-    names = state_names(n)
+    names = state_names(params)
+    ndof = len(names) // 2
     return control.TimeResponseData(
-        timepts, states[:2 * n], states=states, inputs=force_signals(params, force, timepts, entry),
-        output_labels=names[:2 * n], state_labels=names, input_labels=input_names(n),
+        timepts, states[:ndof], states=states, inputs=force_signals(params, force, timepts, entry),
+        output_labels=names[:ndof], state_labels=names, input_labels=input_names(params.n_cars),
         title=f"travelling force, lambda_E = {force.wavelength:g} m, V_E = {force.speed:g} m/s "
               f"({method}, entry={entry})", sysname="train")
 
@@ -645,7 +666,8 @@ class CriticalSpeeds:
         sampled wave), rad per car.
     speeds : ndarray, shape (n_wavelengths, n_branches)
         V_E = lambda_E Re(omega_n(k_E)) / 2 pi of every branch with
-        Re(omega_n) > 0, ascending, NaN-padded, m/s.
+        Re(omega_n) > 0, ascending, NaN-padded, m/s (the paper's car has two
+        such branches, a bogie car one per mode of its cell).
     f_hz : ndarray, shape (n_wavelengths, n_branches)
         The same branches' Re(omega_n)/2 pi, Hz (``frequency_hz`` is an alias).
 
@@ -719,11 +741,14 @@ def critical_speeds(params: TrainParameters, wavelengths: Any, *,
     The force on car j goes as exp(i(omega_E t - k* L_j)), a Bloch wave of
     k_E = k* l_car per car; it resonates with branch n when
     omega_E = Re omega_n(k_E) (`trainss.waves.dispersion`), i.e.
-    V_E = lambda_E Re omega_n(k_E) / 2 pi. Needs equal cars.
+    V_E = lambda_E Re omega_n(k_E) / 2 pi: where the line omega = c k
+    (c = V_E / l_car per car) meets a branch. Needs equal cars. A bogie
+    train has a branch per mode of its cell (a body with its frames); the
+    frames' branches lie at their own, far higher, frequencies.
 
     Parameters
     ----------
-    params : TrainParameters
+    params : TrainParameters or BogieTrainParameters
         The train (identical cars and joints).
     wavelengths : array_like
         Force wavelengths lambda_E, m (> 0).
@@ -967,8 +992,8 @@ def resonance_sweep(params: TrainParameters, force: TravellingForce, speeds: Any
 
     Parameters
     ----------
-    params : TrainParameters
-        The train.
+    params : TrainParameters or BogieTrainParameters
+        The train (a bogie train: |y| of the body's centre of gravity).
     force : TravellingForce
         The force; only its wavelength and C_E matter here.
     speeds : array_like
@@ -1006,7 +1031,7 @@ def resonance_sweep(params: TrainParameters, force: TravellingForce, speeds: Any
                 if params.is_uniform else np.zeros(0))
     mats = assemble(params, without=without, sparse=True)
     phasors = generalized_forces(params, force)
-    index = 2 * (car - 1)
+    index = int(coordinate_layout(params).y[car - 1])
 
     def amplitude(v: np.ndarray) -> np.ndarray:
         return np.abs(_resonant_response(mats, _force_omega(v, force.wavelength), phasors)[:, index])
@@ -1055,17 +1080,23 @@ def resonance_sweep(params: TrainParameters, force: TravellingForce, speeds: Any
 # ---- transmission along the train ----------------------------------------------------------
 @dataclass(frozen=True, eq=False)
 class Transmission:
-    """Harmonic response of every car to a lateral force on the first.
+    """Harmonic response of every car to a lateral force on one car.
 
     Attributes
     ----------
     omega : ndarray, shape (n_omega,)
         Angular frequencies, rad/s.
-    response : ndarray, shape (n_omega, 2 N), complex
-        q_hat = (y_1, alpha_1, ..., y_N, alpha_N) per newton of Fy[1]
-        (m/N and rad/N).
+    response : ndarray, shape (n_omega, n), complex
+        q_hat = (y_1, alpha_1, ..., y_N, alpha_N) per newton of Fy[car]
+        (m/N and rad/N); a bogie train's coordinates in the order of its
+        ``layout`` (its bodies' y, alpha, phi and its frames').
     car_length : float
         l_car, m.
+    car : int
+        The car the force acts on (1..N; 1, the head, by default).
+    layout : CoordinateLayout or None
+        The coordinates of a bogie train (`trainss.model.coordinate_layout`);
+        None for the paper's car.
 
     Examples
     --------
@@ -1078,11 +1109,20 @@ class Transmission:
     omega: np.ndarray
     response: np.ndarray
     car_length: float
+    car: int = 1
+    layout: CoordinateLayout | None = None
 
     @property
     def n_cars(self) -> int:
         """Number of cars N."""
-        return self.response.shape[1] // 2
+        return self.response.shape[1] // 2 if self.layout is None else self.layout.n_cars
+
+    def _body(self, name: str) -> np.ndarray:
+        """The responses of every body's ``name`` ("y" or "alpha"), shape (n_omega, N)."""
+        if self.layout is None:
+            start = 0 if name == "y" else 1
+            return self.response[:, start::2]
+        return self.response[:, getattr(self.layout, name)]
 
     @property
     def f_hz(self) -> np.ndarray:
@@ -1091,18 +1131,21 @@ class Transmission:
 
     @property
     def gain(self) -> np.ndarray:
-        """|y_N / Fy_1|, m/N: the last car's lateral response."""
-        return np.abs(self.response[:, -2])
+        """|y_N / Fy_car|, m/N: the last car's lateral response (a bogie car's at its centre of gravity)."""
+        return np.abs(self._body("y")[:, -1])
 
     @property
     def phase(self) -> np.ndarray:
-        """Phase of y_N / Fy_1, rad (unwrapped along omega)."""
-        return np.unwrap(np.angle(self.response[:, -2]))
+        """Phase of y_N / Fy_car, rad (unwrapped along omega)."""
+        return np.unwrap(np.angle(self._body("y")[:, -1]))
 
     @property
     def car_amplitude(self) -> np.ndarray:
-        """sqrt(|y_j|^2 + (l* |alpha_j|)^2) per car, m/N, shape (n_omega, N)."""
-        y, alpha = self.response[:, 0::2], self.response[:, 1::2]
+        """sqrt(|y_j|^2 + (l* |alpha_j|)^2) per car, m/N, shape (n_omega, N).
+
+        The car body's y and alpha (a bogie car's at its centre of gravity).
+        """
+        y, alpha = self._body("y"), self._body("alpha")
         return np.sqrt(np.abs(y) ** 2 + (0.5 * self.car_length * np.abs(alpha)) ** 2)
 
     def decay_db_per_car(self, first: int, last: int) -> np.ndarray:
@@ -1157,21 +1200,27 @@ class Transmission:
         return plot_transmission(self, **kwargs)
 
 
-def transmission(params: TrainParameters, omega: ArrayLike, *, without: Iterable[str] | str = ()) -> Transmission:
-    """Response of a finite train to a harmonic force on car 1.
+def transmission(params: TrainParameters, omega: ArrayLike, *, without: Iterable[str] | str = (),
+                 car: int = 1) -> Transmission:
+    """Response of a finite train to a harmonic force on one car.
 
     Solved through `trainss.solvers.harmonic_response`. Inside the pass bands
-    of `trainss.waves.bands` the waves reach the last car; in the stop bands the response
+    of `trainss.waves.bands` the waves reach the other end; in the stop bands the response
     decays along the train at the rate of `trainss.waves.wavenumbers`.
+    The force is the generalized force Fy[car] (`trainss.model.force_input`:
+    on a bogie train at the aerodynamic height, so it also rolls the body).
 
     Parameters
     ----------
-    params : TrainParameters
+    params : TrainParameters or BogieTrainParameters
         The finite train (``n_cars`` cars).
     omega : array_like
         Angular frequencies, rad/s.
     without : str or iterable of str
         Term groups to switch off (`trainss.model`).
+    car : int
+        The car (1..N) the unit lateral force Fy acts on (default 1, the head;
+        N, the tail, for a load behind the train such as its wake).
 
     Returns
     -------
@@ -1183,11 +1232,16 @@ def transmission(params: TrainParameters, omega: ArrayLike, *, without: Iterable
     >>> t = transmission(preset("sakuma2008-table1-vacuum", n_cars=5), [0.0])
     >>> t.response.shape
     (1, 10)
+    >>> t = transmission(preset("hs-bogie", n_cars=5), [0.0])  # 5 bodies and 10 frames
+    >>> t.response.shape, t.car_amplitude.shape
+    ((1, 35), (1, 5))
     """
     check_params(params)
     omega = real_points("omega", omega, unit="rad/s")
+    car = car_index("car", car, params.n_cars)
     mats = assemble(params, without=without, sparse=True)
     force = np.zeros(2 * params.n_cars)
-    force[0] = 1.0
+    force[2 * (car - 1)] = 1.0
     response = harmonic_response(mats, omega, force)
-    return Transmission(omega=omega, response=np.asarray(response), car_length=float(params.per_car("car_length")[0]))
+    return Transmission(omega=omega, response=np.asarray(response), car_length=float(params.per_car("car_length")[0]),
+                        car=car, layout=mats.layout)

@@ -20,6 +20,7 @@ live in the private module `trainss._critical`, shared with
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 from typing import Any, Iterable
 
@@ -28,10 +29,11 @@ import scipy.optimize
 
 from ._arguments import check_params
 from ._checks import monotonic_grid, parameter_field, speed_scan
-from ._critical import eigensystem, first_loss, losses, unstable_count
+from ._critical import eigensystem, first_loss, losses, resolution_warning, stability_verdict, unstable_count
 from ._limits import locus_bytes, require_memory
+from ._threads import one_blas_thread
 from .errors import InputError, InputTypeError
-from .model import TERM_GROUPS, assemble, first_order, resolve_terms, speed_model
+from .model import TERM_GROUPS, assemble, coordinate_layout, first_order, resolve_terms, speed_model
 from .parameters import TrainParameters
 
 __all__ = ["Modes", "modes", "EigenLoci", "eigen_loci", "Onset", "onsets", "first_onset", "ONSET_TYPES"]
@@ -69,21 +71,33 @@ class Modes(_EigenvalueViews):
     ----------
     eigenvalues : ndarray, complex
         Eigenvalues s (1/s) of x' = A x, one per mode as above.
+    warning : str or None
+        Set when the eigen-solve cannot resolve the real parts that decide
+        stability (eps ||A||_1 above the instability tolerance, e.g. a field
+        of 1e30): says by how much and which fields cause it.
 
     Examples
     --------
     >>> from trainss import modes, preset
     >>> m = modes(preset("sakuma2008-table2", n_cars=1))
-    >>> bool(all(m.damping_ratio > 0))
-    True
+    >>> bool(all(m.damping_ratio > 0)), m.warning
+    (True, None)
     """
 
     eigenvalues: np.ndarray
+    warning: str | None = None
+
+    @property
+    def stability(self) -> str:
+        """'stable', 'marginal (...)' (undamped modes: real parts that are rounding of zero) or
+        'unstable (...)', by the toolbox's one instability tolerance."""
+        return stability_verdict(self.eigenvalues)
 
     def to_dict(self) -> dict:
         """JSON-ready dict of the modes, as ``trainss modes --json``.
 
-        ``{"modes": [{"f_hz", "damping_ratio", "eigenvalue_re", "eigenvalue_im"}, ...]}``
+        ``{"modes": [{"f_hz", "damping_ratio", "eigenvalue_re", "eigenvalue_im"}, ...],
+        "stability": str, "warning": str or null}``
 
         Examples
         --------
@@ -94,7 +108,8 @@ class Modes(_EigenvalueViews):
         return {"modes": [
             {"f_hz": float(f), "damping_ratio": float(z), "eigenvalue_re": float(s.real),
              "eigenvalue_im": float(s.imag)}
-            for f, z, s in zip(self.f_hz, self.damping_ratio, self.eigenvalues)]}
+            for f, z, s in zip(self.f_hz, self.damping_ratio, self.eigenvalues)],
+            "stability": self.stability, "warning": self.warning}
 
 
 def _pair_representatives(eigs: np.ndarray) -> np.ndarray:
@@ -124,7 +139,9 @@ def modes(params: TrainParameters, *, without: Iterable[str] | str = ()) -> Mode
     """
     check_params(params)
     A, _ = first_order(assemble(params, without=without))
-    return Modes(eigenvalues=_pair_representatives(eigensystem(A)))
+    eigs = eigensystem(A)
+    warning = resolution_warning(speed_model(params, without=without), params.U, eigs)
+    return Modes(eigenvalues=_pair_representatives(eigs), warning=warning)
 
 
 # ---- loci versus a parameter ------------------------------------------------------------
@@ -140,10 +157,12 @@ class EigenLoci(_EigenvalueViews):
         Its values, in the field's SI unit (`unit`).
     eigenvalues : ndarray, shape (n_values, n_modes), complex
         Eigenvalues s (1/s) of x' = A x; column m follows one mode (both
-        members of each complex pair are kept, so n_modes = 4 N).
-    shapes : ndarray, shape (n_values, n_modes, 2 N), complex
-        Mode shapes (y_1, alpha_1, ..., y_N, alpha_N) in m and rad, scaled so
-        that the largest car-end lateral displacement is 1 m.
+        members of each complex pair are kept, so n_modes = 4 N, or twice
+        the coordinates of a bogie train).
+    shapes : ndarray, shape (n_values, n_modes, n coordinates), complex
+        Mode shapes (y_1, alpha_1, ..., y_N, alpha_N; a bogie train's
+        `trainss.model.CoordinateLayout`) in m and rad, scaled so that the
+        largest car-end lateral displacement is 1 m.
     unit : str
         SI unit of `values`.
 
@@ -278,12 +297,15 @@ class EigenLoci(_EigenvalueViews):
             coords=coords)
 
 
-def _normalised_shapes(q: np.ndarray, half_lengths: np.ndarray) -> np.ndarray:
-    """Scale mode shapes (columns of q, 2N rows) to a unit largest car-end displacement.
+def _normalised_shapes(q: np.ndarray, params: TrainParameters) -> np.ndarray:
+    """Scale mode shapes (columns of q, one row per coordinate) to a unit largest car-end displacement.
 
-    The largest end displacement |y_j -+ l*_j alpha_j| becomes 1 m, real and positive.
+    The largest end displacement |y_j -+ l*_j alpha_j| (of the body line through the centres of
+    gravity) becomes 1 m, real and positive.
     """
-    y, alpha = q[0::2], q[1::2]
+    layout = coordinate_layout(params)
+    half_lengths = params.per_car("car_length") / 2
+    y, alpha = q[layout.y], q[layout.alpha]
     ends = np.concatenate([y - half_lengths[:, None] * alpha, y + half_lengths[:, None] * alpha])
     big = np.argmax(np.abs(ends), axis=0)
     ref = ends[big, np.arange(q.shape[1])]
@@ -351,6 +373,7 @@ def _track(eigs: list[np.ndarray], vecs: list[np.ndarray]) -> tuple[np.ndarray, 
     return out_e, out_v
 
 
+@one_blas_thread
 def eigen_loci(params: TrainParameters, speeds: Any = None, *, parameter: str = "U",
                values: Any = None, without: Iterable[str] | str = ()) -> EigenLoci:
     """Eigenvalues followed along a speed or parameter range.
@@ -394,8 +417,9 @@ def eigen_loci(params: TrainParameters, speeds: Any = None, *, parameter: str = 
         raise InputError(f"give the values of {parameter!r} (speeds= or values=)")
     grid = monotonic_grid(parameter if speeds is None else "speeds", given)
     resolve_terms(without)
+    ndof = coordinate_layout(params).ndof
     require_memory(f"eigenvalue loci of a {params.n_cars}-car train at {grid.size} values",
-                   locus_bytes(4 * params.n_cars, grid.size))
+                   locus_bytes(2 * ndof, grid.size))
     points = [params.replace(**{parameter: float(v)}) for v in grid]  # validates every value
 
     if parameter == "U":
@@ -405,9 +429,7 @@ def eigen_loci(params: TrainParameters, speeds: Any = None, *, parameter: str = 
         matrices = [first_order(assemble(p, without=without))[0] for p in points]
     solved = [eigensystem(A, vectors=True) for A in matrices]
     eigs, vecs = _track([s[0] for s in solved], [s[1] for s in solved])
-    ndof = 2 * params.n_cars
-    half = params.per_car("car_length") / 2
-    shapes = np.stack([_normalised_shapes(v[:ndof], half).T for v in vecs])
+    shapes = np.stack([_normalised_shapes(v[:ndof], params).T for v in vecs])
     return EigenLoci(parameter=parameter, values=grid, eigenvalues=eigs, shapes=shapes,
                      unit=params.unit(parameter))
 
@@ -432,8 +454,9 @@ class Onset:
         The critical eigenvalue just past the onset, 1/s (for ``"unstable"``,
         the fastest-growing eigenvalue at ``U_mps``).
     shape : ndarray, shape (2 N,), complex
-        Critical mode shape (y_1, alpha_1, ..., y_N, alpha_N), m and rad,
-        scaled so that the largest car-end lateral displacement is 1 m.
+        Critical mode shape (y_1, alpha_1, ..., y_N, alpha_N; a bogie train's
+        coordinates, `trainss.model.CoordinateLayout`), m and rad, scaled so
+        that the largest car-end lateral displacement is 1 m.
     energy_per_cycle : dict of str to float
         Energy (J) fed into the critical mode by each term group of
         `trainss.model.TERM_GROUPS` and by the mechanical supports and
@@ -516,6 +539,7 @@ def _energy_per_cycle(params: TrainParameters, without: Iterable[str] | str, sha
     return _GroupMatrices(params, without).work_per_cycle(params.U, shape, omega)
 
 
+@one_blas_thread
 def onsets(params: TrainParameters, speed_range: Any, *,
            without: Iterable[str] | str = ()) -> tuple[Onset, ...]:
     """Every loss of stability of the finite train in a speed range.
@@ -539,7 +563,10 @@ def onsets(params: TrainParameters, speed_range: Any, *,
     speed U0, that is unstable just above it diverges from U0 on: its first
     onset is a ``"divergence"`` at U0 exactly (the crossings found within the
     rounding of det K near U0 are U0 itself), as in `first_onset` and
-    `trainss.stability_map`.
+    `trainss.stability_map`. When the eigen-solve cannot resolve the real
+    parts the decisions need (eps ||A||_1 above the tolerance at the range's
+    first or last speed, e.g. a field of 1e30), a `RuntimeWarning` says so
+    and names the fields that cause it (`first_onset`: trains up to 250 cars).
 
     Parameters
     ----------
@@ -569,6 +596,7 @@ def onsets(params: TrainParameters, speed_range: Any, *,
     speeds = speed_scan("speed_range", speed_range)
     resolve_terms(without)
     model = speed_model(params, without=without)
+    _warn_unresolved(model, speeds)
     found = losses(model, speeds)
     if not found:
         return ()
@@ -576,19 +604,35 @@ def onsets(params: TrainParameters, speed_range: Any, *,
     return tuple(_onset(params, groups, loss) for loss in found)
 
 
+# The resolution of the eigen-solve is checked (one dense solve per end of the range) up to
+# this many states: the whole train's A at the speeds where ||A|| is largest and smallest.
+_RESOLUTION_CHECK_MAX_STATES = 1000
+
+
+def _warn_unresolved(model, speeds: np.ndarray) -> None:
+    """A RuntimeWarning when the eigen-solve cannot decide stability at the range's ends."""
+    for U in (float(speeds[0]), float(speeds[-1])):
+        warning = resolution_warning(model, U)
+        if warning:
+            warnings.warn(warning, RuntimeWarning, stacklevel=3)
+            return
+
+
 def _onset(params: TrainParameters, groups: _GroupMatrices, loss) -> Onset:
     """The `Onset` of a located loss of stability: its normalised shape and energies."""
-    shape = _normalised_shapes(loss.shape[:, None], params.per_car("car_length") / 2)[:, 0]
+    shape = _normalised_shapes(loss.shape[:, None], params)[:, 0]
     return Onset(type=loss.kind, U_mps=float(loss.U), f_hz=loss.omega / (2 * np.pi), eigenvalue=loss.eigenvalue,
                  shape=shape, energy_per_cycle=groups.work_per_cycle(float(loss.U), shape, loss.omega))
 
 
+@one_blas_thread
 def first_onset(params: TrainParameters, speed_range: Any, *,
                 without: Iterable[str] | str = ()) -> Onset | None:
     """The first loss of stability in a speed range, any train length.
 
-    Short trains (4N <= 200 states) or trains whose cars differ: the grid is
-    scanned with dense spectra, lowest speed first, and the crossing located
+    Short trains (4N <= 200 states), trains whose cars differ and bogie trains
+    (`trainss.BogieTrainParameters`, any length): the grid is scanned with
+    dense spectra, lowest speed first, and the crossing located
     by Newton's method (the first onset of `onsets`). Longer trains of
     identical cars: banded solves only. At each grid speed the eigenvalues
     near the modes where an instability is predicted are found by shift-invert
@@ -632,7 +676,9 @@ def first_onset(params: TrainParameters, speed_range: Any, *,
     check_params(params)
     speeds = speed_scan("speed_range", speed_range)
     dropped = tuple(sorted(resolve_terms(without)))
+    if 4 * params.n_cars <= _RESOLUTION_CHECK_MAX_STATES:
+        _warn_unresolved(speed_model(params, without=dropped), speeds)
     loss = first_loss(params, speeds, dropped)
     if loss is None:
         return None
-    return _onset(params, _GroupMatrices(params, dropped, sparse=4 * params.n_cars > 200), loss)
+    return _onset(params, _GroupMatrices(params, dropped, sparse=2 * coordinate_layout(params).ndof > 200), loss)

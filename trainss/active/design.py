@@ -42,9 +42,11 @@ import control
 import numpy as np
 
 from ..errors import InputError, InputTypeError
-from .._arguments import check_params
+from .._critical import eigensystem
+from .._arguments import check_paper_car
 from .._checks import increasing_grid, one_of, real_scalar
-from ..buffeting import BuffetingForce, lti_response
+from ..buffeting import BuffetingForce
+from ..lti import lti_response
 from ..model import speed_model
 from ..parameters import LARGEST_MAGNITUDE, TrainParameters
 from ..plant import FLOOR_POINTS, output_names, plant
@@ -52,7 +54,7 @@ from ..stability import onsets
 from .certificate import Certificate, certify
 from .disturbance import disturbance_model
 from .layout import DESIGN_SCALE, Layout, Weights, cars, sensor_noise as noise_densities, weight
-from .loops import Hardware, PlantPolynomial, applied, loop_plant
+from .loops import Hardware, PlantPolynomial, applied, decays, loop_plant
 from .lqg import noise_intensity
 from .robustness import RobustnessReport, margins_at
 from .schedule import Schedule, plant_builder, setting
@@ -102,6 +104,8 @@ class ActiveDesign:
     open_loop_abscissa, closed_loop_abscissa : ndarray
         max Re(s) (1/s) of the train and of the closed loop at each check
         speed (sampled: ln|z| / h of the largest |z|).
+    closed_loop_stable : ndarray of bool
+        Every closed-loop eigenvalue decays at each check speed.
     critical_speed_passive_mps, critical_speed_active_mps : float
         First speed (m/s) at which the train (the closed loop) loses stability;
         NaN when it stays stable up to ``critical_scan_max_mps``.
@@ -160,6 +164,7 @@ class ActiveDesign:
     critical_type_active: str
     critical_scan_max_mps: float
     field: BuffetingForce
+    closed_loop_stable: np.ndarray = dataclass_field(repr=False)
     hardware: Hardware = dataclass_field(repr=False)
     sensor_noise: dict = dataclass_field(repr=False)
     schedule: Schedule = dataclass_field(repr=False)
@@ -172,7 +177,7 @@ class ActiveDesign:
     def stable(self) -> bool:
         """True when the closed loop is stable at every check speed (and certified between, when asked)."""
         certified = self.certificate is None or self.certificate.certified
-        return bool(np.all(self.closed_loop_abscissa < 0)) and certified
+        return bool(np.all(self.closed_loop_stable)) and certified
 
     @property
     def within_limits(self) -> bool:
@@ -376,25 +381,24 @@ class ActiveDesign:
         return plot_active_robustness(self, U, ax=ax)
 
 
-def _first_loss(schedule: Schedule, speeds: np.ndarray, known: np.ndarray) -> tuple[float, str]:
-    """First speed at which the closed loop's abscissa reaches 0 (bisected to 1e-4), and its type.
+def _first_loss(schedule: Schedule, speeds: np.ndarray, known: list) -> tuple[float, str]:
+    """First speed at which the closed loop loses stability (bisected to 1e-4), and its type.
 
-    ``known`` holds the abscissa at ``speeds`` where already computed (NaN elsewhere). A loop
-    unstable at the first speed gives that speed and type ``"unstable"``; the ends' designs are held.
+    ``known`` holds the verdict (`Schedule.stable_at`) at ``speeds`` where already computed (None
+    elsewhere). A loop unstable at the first speed gives that speed and type ``"unstable"``; the ends'
+    designs are held.
     """
     previous = None
-    for U, value in zip(speeds, known):
-        value = schedule.abscissa(float(U), hold=True) if np.isnan(value) else value
-        if value >= 0:
+    for U, stable in zip(speeds, known):
+        stable = schedule.stable_at(float(U), hold=True)[0] if stable is None else stable
+        if not stable:
             if previous is None:
                 return float(U), "unstable"
             lo, hi = previous, float(U)
             while hi - lo > _CRITICAL_RTOL * hi:
                 mid = 0.5 * (lo + hi)
-                lo, hi = (lo, mid) if schedule.abscissa(mid, hold=True) >= 0 else (mid, hi)
-            eigenvalues = np.linalg.eigvals(schedule.loop_matrix(hi, hold=True))
-            if schedule.dt is not None:
-                eigenvalues = np.log(eigenvalues.astype(complex)) / schedule.dt
+                lo, hi = (mid, hi) if schedule.stable_at(mid, hold=True)[0] else (lo, mid)
+            eigenvalues = schedule.spectrum(hi, hold=True)
             lead = eigenvalues[np.argmax(eigenvalues.real)]
             return hi, "flutter" if abs(lead.imag) > 1e-6 * max(1.0, abs(lead)) else "divergence"
         previous = float(U)
@@ -439,7 +443,7 @@ def _report_speeds(schedule: Schedule) -> np.ndarray:
 def _statistics(schedule: Schedule, params: TrainParameters, field: BuffetingForce, U: float, plant_at,
                 keep_psd: bool = False):
     """loop_statistics at U, or None where the loop is not asymptotically stable (unbounded RMS)."""
-    if schedule.abscissa(U, hold=True) >= 0:
+    if not schedule.stable_at(U, hold=True)[0]:
         return None
     hardware = schedule.setting.hardware
     return loop_statistics(plant_at(U), schedule.controller_matrices(U, hold=True), params.replace(U=U), field,
@@ -482,6 +486,7 @@ def _robustness(schedule: Schedule, params: TrainParameters, speeds: np.ndarray,
     corners = [dict(zip(uncertainty, signs)) for signs in itertools.product(
         *[(1 - spread, 1 + spread) for spread in uncertainty.values()])] if uncertainty else []
     worst = np.full(speeds.size if corners else 0, -math.inf)
+    stable = np.ones(speeds.size if corners else 0, dtype=bool)
     s = schedule.setting
     for corner in corners:
         family = speed_model(_perturbed(params, corner))
@@ -490,10 +495,12 @@ def _robustness(schedule: Schedule, params: TrainParameters, speeds: np.ndarray,
                                             max(float(speeds[-1]), 1.0))
         perturbed = Schedule(setting=dataclasses.replace(s, loop_plant_polynomial=loop), speeds_mps=schedule.speeds_mps,
                              designs=schedule.designs, range_mps=schedule.range_mps, tabulated=schedule.tabulated)
-        worst = np.maximum(worst, [perturbed.abscissa(float(U), hold=True) for U in speeds])
+        verdicts = [perturbed.stable_at(float(U), hold=True) for U in speeds]
+        stable &= np.array([v[0] for v in verdicts])
+        worst = np.maximum(worst, [v[1] for v in verdicts])
     return RobustnessReport(speeds_mps=speeds, actuators=tuple(f[0] for f in found),
                             sensors=tuple(f[1] for f in found), uncertainty=uncertainty,
-                            uncertain_abscissa=worst, corners=len(corners))
+                            uncertain_abscissa=worst, uncertain_stable=stable, corners=len(corners))
 
 
 def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Iterable[int] | None = None,
@@ -601,7 +608,8 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
     >>> bool((d.wd_ratio < 1).all()), bool(d.stable)
     (True, True)
     """
-    check_params(params)
+    check_paper_car(params, "design_active", "its actuators push against the track and its design plant is the "
+                    "paper car's")
     method = one_of("method", method, METHODS)
     U_design = real_scalar("params.U", params.U, low=0.0, low_open=True, unit="m/s")
     grid = increasing_grid("speeds", np.arange(0.0, 401.0, 20.0) if speeds is None else speeds,
@@ -666,25 +674,28 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
     # stability at every check speed, by direct eigenvalues of the loop; where the margin falls
     # below sigma / 2 between schedule speeds, the schedule is refined there
     check = np.unique(np.concatenate([grid, [lo, hi, U_design], np.arange(lo, hi, step)]))
-    closed = np.array([schedule.abscissa(float(U)) for U in check])
-    threshold = -0.5 * weights.sigma if weights.sigma > 0 else 0.0
+    verdicts = [schedule.stable_at(float(U)) for U in check]
+    flags, closed = np.array([v[0] for v in verdicts]), np.array([v[1] for v in verdicts])
+    threshold = -0.5 * weights.sigma
     for _ in range(_MAX_REFINEMENTS):
-        weak = check[(closed >= threshold) & ~np.isin(check, schedule.speeds_mps) & (check > 0)]
+        weak = check[((closed >= threshold) | ~flags) & ~np.isin(check, schedule.speeds_mps) & (check > 0)]
         if not weak.size or schedule.rule == "constant":
             break
         added = weak[np.argsort(closed[np.isin(check, weak)])[::-1][:_REFINE_BATCH]]
         schedule = schedule.extended(added)
-        changed = schedule.uses(check, added)
-        closed[changed] = [schedule.abscissa(float(U)) for U in check[changed]]
+        changed = np.flatnonzero(schedule.uses(check, added))
+        for i in changed:
+            flags[i], closed[i] = schedule.stable_at(float(check[i]))
     opened = np.max(family.eigenvalues(check).real, axis=1)
-    certificate = certify(schedule, lo, hi) if certify_range and np.all(closed < 0) else None
+    stable = bool(np.all(flags))
+    certificate = certify(schedule, lo, hi) if certify_range and stable else None
 
     # statistics at the design speed under the true field (and the noise), every car
     stems = {"a": [f"a_wd_{p}[{j}]" for j in every for p in FLOOR_POINTS],
              "d": [f"d_{e}[{j}]" for j in every for e in ("front", "rear")]}
     passive = plant(params, ("comfort", "strokes"))
     # a train that is not asymptotically stable at U has no stationary response: unbounded RMS
-    drifts = np.max(np.linalg.eigvals(np.asarray(passive.A)).real) >= 0
+    drifts = not decays(eigensystem(np.asarray(passive.A)))
     passive_rms = (np.full(len(stems["a"] + stems["d"]), math.inf) if drifts
                    else _rms_of(lti_response(passive, params, field_), stems["a"] + stems["d"]))
     every_car = plant_builder(family, layout, hardware_, weighted=True, every_car=True,
@@ -696,15 +707,14 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
 
     report_speeds = _report_speeds(schedule)
     per_speed = _per_speed(schedule, params, field_, report_speeds, float(force_limit), saturation, clearance, duration)
-    robust = _robustness(schedule, params, report_speeds, spreads) if robustness and np.all(closed < 0) else None
+    robust = _robustness(schedule, params, report_speeds, spreads) if robustness and stable else None
 
     # first losses of stability, the train's and the closed loop's (the ends' designs held past the range)
     scan = np.unique(np.append(np.arange(0.0, scan_max, 5 * step), scan_max))
     found = onsets(params, scan) if scan.size >= 2 else ()
     passive_critical = (found[0].U_mps, found[0].type) if found else (math.nan, "none")
     beyond = np.arange(check[-1] + 5 * step, scan_max + 0.5 * step, 5 * step)
-    active_critical = _first_loss(schedule, np.concatenate([check, beyond]),
-                                  np.concatenate([closed, [np.nan] * beyond.size]))
+    active_critical = _first_loss(schedule, np.concatenate([check, beyond]), list(flags) + [None] * beyond.size)
 
     return ActiveDesign(
         method=method, params=params, actuators=layout.actuators, sensors=layout.sensors,
@@ -718,7 +728,7 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
         open_loop_abscissa=opened, closed_loop_abscissa=closed,
         critical_speed_passive_mps=float(passive_critical[0]), critical_type_passive=passive_critical[1],
         critical_speed_active_mps=active_critical[0], critical_type_active=active_critical[1],
-        critical_scan_max_mps=float(scan_max), field=field_, hardware=hardware_, sensor_noise=dict(layout.noise),
+        critical_scan_max_mps=float(scan_max), field=field_, closed_loop_stable=flags, hardware=hardware_, sensor_noise=dict(layout.noise),
         schedule=schedule, per_speed=per_speed, robustness=robust, certificate=certificate, tuning=tuning)
 
 

@@ -30,6 +30,8 @@ import numpy as np
 import scipy.linalg
 
 from ..errors import InputError
+from .._critical import eigensystem
+from .loops import decays
 
 __all__ = ["GeneralizedPlant", "HinfSolution", "hinf_synthesis", "hinf_norm", "is_below", "BACKOFF"]
 
@@ -99,8 +101,9 @@ def _stabilizing_riccati(A, B1, B2, C1, D12, gamma) -> np.ndarray | None:
     if not np.all(np.isfinite(X)):
         return None
     closed = A - B2 @ D12.T @ C1 + (B1 @ B1.T / gamma**2 - B2 @ B2.T) @ X
-    eigenvalues = np.linalg.eigvals(closed)
-    if np.max(eigenvalues.real) >= -_IMAGINARY_RTOL * max(1.0, float(np.max(np.abs(eigenvalues)))):
+    # stabilizing: the closed Riccati matrix's spectrum off the imaginary axis, to the Hamiltonian's tolerance
+    eigenvalues = eigensystem(closed)
+    if not decays(eigenvalues + _IMAGINARY_RTOL * max(1.0, float(np.max(np.abs(eigenvalues))))):
         return None
     values = np.linalg.eigvalsh(X)
     if values.min() < -_PSD_RTOL * max(1.0, values.max()):
@@ -146,7 +149,7 @@ def _imaginary(eigenvalues: np.ndarray) -> np.ndarray:
 
 def is_below(A: np.ndarray, B: np.ndarray, C: np.ndarray, gamma: float) -> bool:
     """True when C (sI - A)^-1 B (A stable) has H-infinity norm below gamma: no imaginary Hamiltonian eigenvalue."""
-    if np.max(np.linalg.eigvals(A).real) >= 0:
+    if not decays(eigensystem(A)):
         return False
     return _imaginary(np.linalg.eigvals(_hamiltonian(A, B, C, gamma))).size == 0
 
@@ -157,8 +160,8 @@ def _gain(A, B, C, omega: float) -> float:
 
 def hinf_norm(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> tuple[float, float]:
     """(||C (sI - A)^-1 B||_inf, the frequency of the peak in rad/s) of a stable strictly proper system."""
-    eigenvalues = np.linalg.eigvals(A)
-    if np.max(eigenvalues.real) >= 0:
+    eigenvalues = eigensystem(A)
+    if not decays(eigenvalues):
         return math.inf, math.nan
     # a lower bound from the gain at rest and at the least damped poles' frequencies; BBBS raises it
     damping = np.abs(eigenvalues.real) / np.maximum(np.abs(eigenvalues), np.finfo(float).tiny)

@@ -30,13 +30,27 @@ import scipy.linalg
 
 from ..errors import InputError, InputTypeError, RunError
 from .._checks import positive_int, real_scalar
+from .._critical import eigensystem
 
 __all__ = ["Hardware", "LoopPlant", "PlantPolynomial", "DiscretePlant", "discretise", "hold_integrals", "place",
-           "delay_split", "siso_realisation", "loop_plant", "applied"]
+           "delay_split", "siso_realisation", "loop_plant", "applied", "decays"]
 
 _DC_GAIN_RTOL = 1e-6
 _MAX_PADE = 10
 _POLYNOMIAL_RTOL = 1e-8  # the plant is exactly quadratic in U: a fourth speed checks it to round-off
+
+
+def decays(eigenvalues: np.ndarray, dt: float | None = None) -> bool:
+    """True when every eigenvalue of a loop decays: Re s < 0 (sampled, dt given: |z| < 1).
+
+    The one stability verdict of `trainss.active`, for any loop: a strict sign test, not the train's
+    relative tolerance (`trainss._critical`), since a closed loop's poles span 1e-1 to 1e11 1/s and a
+    tolerance relative to the fastest would call a slowly decaying mode marginal.
+    """
+    eigenvalues = np.asarray(eigenvalues)
+    if not eigenvalues.size:
+        return True
+    return bool(np.all(np.abs(eigenvalues) < 1.0)) if dt is not None else bool(np.all(eigenvalues.real < 0.0))
 
 
 def siso_realisation(name: str, sys: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -50,7 +64,7 @@ def siso_realisation(name: str, sys: Any) -> tuple[np.ndarray, np.ndarray, np.nd
     A, B, C, D = (np.asarray(m, dtype=float) for m in (ss.A, ss.B, ss.C, ss.D))
     if not all(np.all(np.isfinite(m)) for m in (A, B, C, D)):
         raise InputError(f"{name} has non-finite entries in its state space")
-    if A.size and np.max(np.linalg.eigvals(A).real) >= 0:
+    if A.size and not decays(eigensystem(A)):
         raise InputError(f"{name} is not stable (a pole has Re(s) >= 0); allowed: stable systems")
     gain = float(np.real(D[0, 0] - (C @ np.linalg.solve(A, B))[0, 0])) if A.size else float(D[0, 0])
     if not abs(gain - 1.0) <= _DC_GAIN_RTOL:

@@ -17,6 +17,7 @@ import numpy as np
 import scipy.linalg
 
 from ..errors import InputError
+from .._critical import eigensystem
 from .design_model import DesignModel, SampledModel
 from .layout import DESIGN_SCALE, Layout, Weights
 
@@ -35,7 +36,7 @@ def require_reachable(model: DesignModel, layout: Layout, sigma: float, U: float
     stabilizing solution). Singular values, not eigenvectors, so a repeated root is tested too."""
     A = model.A
     n = A.shape[0]
-    eigenvalues = np.linalg.eigvals(A)
+    eigenvalues = eigensystem(A)
     # an undamped mode (Re(s) zero to round-off) counts as reaching Re(s) = 0 > -sigma
     slow = eigenvalues[eigenvalues.real >= -sigma - 1e-9 * np.abs(eigenvalues)]
     for s in slow[np.argsort(-slow.real)]:

@@ -322,6 +322,8 @@ class RobustnessReport:
         Largest Re(s) (sampled: ln|z| / h) of the loop over the corners of
         the uncertainty box with the nominal controller, 1/s (empty without
         uncertainty).
+    uncertain_stable : ndarray of bool, (n,)
+        The loop stable at every corner, per speed.
     corners : int
         The corners tried at each speed.
     """
@@ -331,6 +333,7 @@ class RobustnessReport:
     sensors: tuple
     uncertainty: dict
     uncertain_abscissa: np.ndarray
+    uncertain_stable: np.ndarray
     corners: int
 
     def values(self, at: str, name: str) -> np.ndarray:
@@ -350,7 +353,7 @@ class RobustnessReport:
     @property
     def robustly_stable(self) -> bool:
         """The loop stable at every corner of the uncertainty box at every speed (True without uncertainty)."""
-        return bool(np.all(self.uncertain_abscissa < 0))
+        return bool(np.all(self.uncertain_stable))
 
     def to_dict(self) -> dict:
         return {"speeds_mps": self.speeds_mps.tolist(),

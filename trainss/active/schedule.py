@@ -29,13 +29,14 @@ import numpy as np
 import scipy.linalg
 
 from ..errors import InputError
+from .._critical import eigensystem
 from .._checks import real_scalar
 from ..model import SpeedModel
 from .design_model import DesignModel, design_model, sampled_model
 from .disturbance import Disturbance
 from .hinf import GeneralizedPlant, hinf_norm, hinf_synthesis
 from .layout import DESIGN_SCALE, Layout, Weights
-from .loops import Hardware, LoopPlant, PlantPolynomial, applied, discretise, loop_plant
+from .loops import Hardware, LoopPlant, PlantPolynomial, applied, decays, discretise, loop_plant
 from .lqg import lqg_gains, noise_intensity, observer_controller, require_reachable, sampled_lqg_gains
 from .statistics import crest_factor, loop_statistics
 
@@ -469,13 +470,22 @@ class Schedule:
         d = self.discrete_plant(U)
         return close(d.Phi, d.Gamma, d.C, d.D, A_k, B_k, C_k)
 
+    def spectrum(self, U: float, hold: bool = False) -> np.ndarray:
+        """The closed loop's eigenvalues at U, as rates s (1/s; sampled: ln z / dt)."""
+        eigenvalues = eigensystem(self.loop_matrix(U, hold))
+        if self.dt is None:
+            return eigenvalues
+        with np.errstate(divide="ignore"):
+            return np.log(eigenvalues) / self.dt
+
+    def stable_at(self, U: float, hold: bool = False) -> tuple[bool, float]:
+        """(every eigenvalue decays, the largest Re(s) in 1/s) of the closed loop at U (`loops.decays`)."""
+        rates = self.spectrum(U, hold)
+        return decays(rates), float(np.max(rates.real))
+
     def abscissa(self, U: float, hold: bool = False) -> float:
         """Largest Re(s) of the closed loop at U, 1/s (sampled: ln|z| / dt of the largest |z|)."""
-        eigenvalues = np.linalg.eigvals(self.loop_matrix(U, hold))
-        if self.dt is None:
-            return float(np.max(eigenvalues.real))
-        radius = float(np.max(np.abs(eigenvalues)))
-        return math.log(radius) / self.dt if radius > 0 else -math.inf
+        return self.stable_at(U, hold)[1]
 
     def to_dict(self) -> dict:
         """JSON-ready summary (no matrices: `trainss.active.export` writes them).

@@ -116,7 +116,7 @@ def _run(args: argparse.Namespace) -> int:
     data = design.to_dict()
     worst = data["closed_loop"]
     failures = []
-    if not np.all(design.closed_loop_abscissa < 0):  # a design that failed its own check: exit 1, saying where
+    if not np.all(design.closed_loop_stable):  # a design that failed its own check: exit 1, saying where
         failures.append(f"the closed loop is unstable at {worst['at_speed_mps']:g} m/s (largest Re(s) "
                         f"{worst['max_real_part_per_s']:.3g} 1/s): the design failed its stability check")
     elif design.certificate is not None and not design.certificate.certified:
