@@ -16,6 +16,14 @@ RMS of `lti_response`), the passive comfort by `buffeting_response` (a banded
 solver) against `lti_response` (a state-space one), and the closed loop's
 eigenvalues from `control.interconnect` at every check speed.
 
+A realisable design follows: LQG on the tail car with 10 Hz actuator lags,
+a 1 ms delay and a 500 Hz discrete-time controller, its force weight raised
+where the 5 kN RMS limit or the 15 kN saturation would be passed; its
+stability proved between the check speeds (`trainss.active.certificate`),
+its disk, gain, phase and delay margins at every schedule speed and between
+(active-robustness.png), and the H-infinity designs' gamma checked against
+the closed loop's norm at every schedule speed.
+
 Part 2 has no active suspension: every row is context or verification.
 """
 
@@ -28,8 +36,8 @@ import pathlib
 import control
 import numpy as np
 
-from trainss import (BuffetingForce, buffeting_forces, buffeting_response, design_active, design_dampers,
-                     force_csd, lti_response, plant, preset)
+from trainss import (BuffetingForce, Hardware, buffeting_forces, buffeting_response, design_active,
+                     design_dampers, force_csd, lti_response, plant, preset)
 from trainss.analyses._figures import new_figure, save
 from trainss.report import Check, script_main
 
@@ -40,7 +48,8 @@ TAIL = 5
 FORCE_LIMIT = 5e3       # N RMS per actuator
 TRADE_OFF_WEIGHTS = (50.0, 150.0, 400.0, 1e3, 2.5e3, 5e3, 2e4)   # force_limit as a weight, N
 POINTS = ("front", "centre", "rear")
-HAS_SLYCOT = importlib.util.find_spec("slycot") is not None
+HAS_SLYCOT = importlib.util.find_spec("slycot") is not None   # the MIMO disk margins' mu bound
+REALISABLE = Hardware(actuator_lag_hz=10.0, delay_s=1e-3, sample_hz=500.0)
 
 
 def _simulated(design, seconds: float, seed: int):
@@ -81,10 +90,9 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
     options = dict(speeds=speeds, check_step=10.0 if fast else 2.0, force_limit=FORCE_LIMIT)
     tail = design_active(table2, actuators=[TAIL], **options)
     every = design_active(table2, **options)
-    designs = {"LQG, tail car": tail, "LQG, every car": every}
-    # H-infinity synthesis needs slycot, an optional extra: the base install reports the LQG designs alone
-    if HAS_SLYCOT:
-        designs["H-inf, tail car"] = design_active(table2, actuators=[TAIL], method="hinf", **options)
+    designs = {"LQG, tail car": tail, "LQG, every car": every,
+               "H-inf, tail car": design_active(table2, actuators=[TAIL], method="hinf", **options)}
+    realisable = design_active(table2, actuators=[TAIL], hardware=REALISABLE, meet_limits=True, **options)
 
     passive = buffeting_response(table2, field, [table2.U])
     comfort = design_dampers(table2, field, objective="comfort", car=TAIL, speeds=[table2.U], sigma=0.1,
@@ -94,8 +102,8 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
     optimum_tail = optimum.a_wd_rms_mps2[0, TAIL - 1]
 
     weights = TRADE_OFF_WEIGHTS[1::2] if fast else TRADE_OFF_WEIGHTS
-    curve = [design_active(table2, speeds=[table2.U], actuators=[TAIL], force_limit=w, critical_scan_max=table2.U)
-             for w in weights]
+    curve = [design_active(table2, speeds=[table2.U], actuators=[TAIL], force_limit=w, critical_scan_max=table2.U,
+                           robustness=False, certify_range=False) for w in weights]
     curve_force = np.array([d.actuator_rms_n.max() for d in curve])
     curve_ratio = np.array([d.wd_ratio[TAIL - 1].max() for d in curve])
     # least force that halves the worst floor point: interpolated on the curve (force increasing)
@@ -158,6 +166,8 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
     d.legend(fontsize="small")
     d.grid(True, which="both", alpha=0.3)
     save(fig, out_dir / "active.png")
+    figure = realisable.plot_robustness(U=table2.U).figure
+    save(figure, out_dir / "active-robustness.png")
 
     sim_accel = simulation[f"a_wd_rear[{TAIL}]"]
     sim_force = simulation[f"u_rear[{TAIL}]"]
@@ -187,14 +197,45 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
                           note=f"{design.critical_type_active}; the gains of 400 m/s held beyond it; passive: "
                                f"{design.critical_type_passive} at {design.critical_speed_passive_mps:.1f} m/s"),
             Check.verification(FIGURE, f"{name}: closed loop stable at every check speed 0-400 m/s",
-                               float(design.closed_loop_abscissa.max()), passed=design.stable,
+                               float(design.closed_loop_abscissa.max()), passed=bool(np.all(design.closed_loop_stable)),
                                criterion="max Re(s) < 0 at every check speed",
-                               note="eigenvalues of control.interconnect(train(U), controller(U))"),
+                               note="eigenvalues of the loop at every check speed"),
+            Check.verification(FIGURE, f"{name}: stability proved between the check speeds, 0-400 m/s",
+                               f"{design.certificate.nodes} eigen-solves" if design.certificate else "not run",
+                               passed=design.stable,
+                               criterion="the scaled Gershgorin test holds on intervals covering 0-400 m/s",
+                               note="trainss.active.certificate; the schedule is refined where it cannot pass "
+                                    f"({design.schedule_speeds_mps.size} schedule speeds)"),
         ]
-    if not HAS_SLYCOT:
-        rows.append(Check.context(FIGURE, "H-inf, tail car", "not run: slycot is not installed", "",
-                                  note="H-infinity synthesis uses slycot's SB10AD; pip install 'trainss[control]' "
-                                       "adds it and this design"))
+    hinf_info = designs["H-inf, tail car"].schedule.to_dict()["hinf"]
+    worst_gap = max(i["achieved_norm"] / i["gamma"] for i in hinf_info)
+    rows.append(Check.verification(FIGURE, "H-inf, tail car: the closed loop's norm within gamma at every schedule speed",
+                                   worst_gap, passed=worst_gap <= 1 + 1e-3,
+                                   criterion="||T_zw||_inf (Hamiltonian iteration) <= gamma (1 + 1e-3)",
+                                   note=f"gamma bisected on the Riccati test of each speed; optimum "
+                                        f"{hinf_info[0]['gamma_optimal']:.4g} to {hinf_info[-1]['gamma_optimal']:.4g}"))
+    margins = realisable.robustness
+    smallest = {f"{name} at the {at}": float(np.nanmin(margins.values(at, field)))
+                for at in ("actuators", "sensors")
+                for name, field in (("disk gain margin dB", "disk_gain_db"), ("delay margin s", "delay_margin_s"))}
+    rows += [
+        Check.context(FIGURE, "realisable LQG (10 Hz lag, 1 ms delay, 500 Hz): tail car a_Wd RMS active / passive",
+                      ", ".join(f"{v:.3f}" for v in realisable.wd_ratio[TAIL - 1]), "1",
+                      note="the hardware costs comfort against the ideal loop's; sensor noise included"),
+        Check.verification(FIGURE, "realisable LQG: stable, proved between check speeds, positive margins, 0-400 m/s",
+                           float(realisable.closed_loop_abscissa.max()),
+                           passed=realisable.stable and margins.positive,
+                           criterion="every eigenvalue of the sampled loop inside the unit circle, the certificate, "
+                                     "every disk, gain, phase and delay margin > 0 at every schedule speed and between",
+                           note="; ".join(f"smallest {k} {v:.3g}" for k, v in smallest.items())
+                                + ("" if HAS_SLYCOT else "; disk margins need slycot's mu bound")),
+        Check.verification(FIGURE, "realisable LQG: force RMS, peak and stroke within limits at every speed",
+                           float(np.max(realisable.per_speed.force_rms_n)), unit="N",
+                           passed=realisable.within_limits,
+                           criterion="RMS <= 5 kN, Davenport's expected 600 s peak <= 15 kN at every speed 0-400 m/s",
+                           note="force weight raised where needed (meet_limits); "
+                                f"largest peak {np.max(realisable.per_speed.peak_force_n):.0f} N"),
+    ]
     meets = bool(np.all(tail.wd_ratio[TAIL - 1] <= 0.5) and np.all(tail.actuator_rms_n < FORCE_LIMIT)
                  and tail.stable and tail.check_speeds_mps[0] == 0.0 and tail.check_speeds_mps[-1] >= 400.0)
     rows += [

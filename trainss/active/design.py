@@ -67,7 +67,7 @@ METHODS = ("lqg", "hinf", "skyhook")
 _MAX_STATES = 400
 _MAX_CHECK_SPEEDS = 5000
 _CRITICAL_RTOL = 1e-4
-_MAX_REFINEMENTS = 8
+_MAX_REFINEMENTS = 12
 _REFINE_BATCH = 4
 _MAX_UNCERTAIN = 4
 _SATURATION_FACTOR = 3.0
@@ -671,24 +671,41 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
         s = dataclasses.replace(s, fixed=fixed)
     schedule = Schedule.designed(s, positive, (lo, hi))
 
-    # stability at every check speed, by direct eigenvalues of the loop; where the margin falls
-    # below sigma / 2 between schedule speeds, the schedule is refined there
+    # stability at every check speed, by direct eigenvalues of the loop; the schedule is refined where the
+    # margin falls below sigma / 2, where the certificate cannot prove stability between the check speeds, and
+    # (meet_limits) where a speed of the range breaks a limit between the schedule speeds
     check = np.unique(np.concatenate([grid, [lo, hi, U_design], np.arange(lo, hi, step)]))
     verdicts = [schedule.stable_at(float(U)) for U in check]
     flags, closed = np.array([v[0] for v in verdicts]), np.array([v[1] for v in verdicts])
-    threshold = -0.5 * weights.sigma
-    for _ in range(_MAX_REFINEMENTS):
-        weak = check[((closed >= threshold) | ~flags) & ~np.isin(check, schedule.speeds_mps) & (check > 0)]
-        if not weak.size or schedule.rule == "constant":
+    certificate = per_speed = None
+    saturation_limits = (float(force_limit), saturation, clearance, duration)
+    for _ in range(_MAX_REFINEMENTS if schedule.rule != "constant" else 1):
+        if schedule.rule != "constant":
+            weak = check[((closed >= -0.5 * weights.sigma) | ~flags) & ~np.isin(check, schedule.speeds_mps)
+                         & (check > 0)]
+            added = weak[np.argsort(closed[np.isin(check, weak)])[::-1][:_REFINE_BATCH]]
+        else:
+            added = np.zeros(0)
+        if not added.size and np.all(flags) and certify_range:
+            certificate = certify(schedule, lo, hi)
+            if not certificate.certified:
+                added = np.array([0.5 * (a + b) for a, b in certificate.failed_mps]
+                                 + [a for a, _ in certificate.failed_mps])
+        if not added.size and meet_limits:
+            per_speed = _per_speed(schedule, params, field_, _report_speeds(schedule), *saturation_limits)
+            broken = ~(per_speed.force_ok & per_speed.peak_ok)
+            added = per_speed.speeds_mps[broken]
+        added = np.unique(added[(added > 0) & ~np.isin(added, schedule.speeds_mps)]) if added.size else added
+        if not added.size or schedule.rule == "constant":
             break
-        added = weak[np.argsort(closed[np.isin(check, weak)])[::-1][:_REFINE_BATCH]]
         schedule = schedule.extended(added)
-        changed = np.flatnonzero(schedule.uses(check, added))
-        for i in changed:
+        certificate = per_speed = None
+        for i in np.flatnonzero(schedule.uses(check, added)):
             flags[i], closed[i] = schedule.stable_at(float(check[i]))
-    opened = np.max(family.eigenvalues(check).real, axis=1)
     stable = bool(np.all(flags))
-    certificate = certify(schedule, lo, hi) if certify_range and stable else None
+    if certificate is None and certify_range and stable:
+        certificate = certify(schedule, lo, hi)
+    opened = np.max(family.eigenvalues(check).real, axis=1)
 
     # statistics at the design speed under the true field (and the noise), every car
     stems = {"a": [f"a_wd_{p}[{j}]" for j in every for p in FLOOR_POINTS],
@@ -706,7 +723,8 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
     split = 3 * n
 
     report_speeds = _report_speeds(schedule)
-    per_speed = _per_speed(schedule, params, field_, report_speeds, float(force_limit), saturation, clearance, duration)
+    if per_speed is None:
+        per_speed = _per_speed(schedule, params, field_, report_speeds, *saturation_limits)
     robust = _robustness(schedule, params, report_speeds, spreads) if robustness and stable else None
 
     # first losses of stability, the train's and the closed loop's (the ends' designs held past the range)
