@@ -116,7 +116,9 @@ PLOTS = {
         lambda ax: plots.plot_buffeting_response(result("buffeting"), "psd", ax=ax), 1),
     "trainss.buffeting.spectra.BuffetingResponse.plot": (lambda ax: result("buffeting").plot("speeds", ax=ax), 1),
     "trainss.plots.plot_active_design": (lambda ax: plots.plot_active_design(result("active"), ax=ax), 2),
-    "trainss.active.ActiveDesign.plot": (lambda ax: result("active").plot(ax=ax), 2),
+    "trainss.active.design.ActiveDesign.plot": (lambda ax: result("active").plot(ax=ax), 2),
+    "trainss.plots.plot_active_robustness": (lambda ax: plots.plot_active_robustness(result("active"), ax=ax), 3),
+    "trainss.active.design.ActiveDesign.plot_robustness": (lambda ax: result("active").plot_robustness(ax=ax), 3),
 }
 
 

@@ -1226,7 +1226,7 @@ __all__ += ["plot_active_design"]
 
 
 def plot_active_robustness(design, U: float | None = None, *, ax=None):
-    """Stability margins of an active suspension versus speed, and its loop at one speed.
+    """Margins of an active suspension; its loop at one speed.
 
     Parameters
     ----------
@@ -1242,9 +1242,9 @@ def plot_active_robustness(design, U: float | None = None, *, ax=None):
     control.ControlPlot
         ``axes[0, 0]``: disk-based gain margin (dB) at the actuators and at
         the sensors, and the classical loop-at-a-time gain margin, versus
-        speed; ``axes[1, 0]``: delay margin (ms) and the disk-based phase
-        margin (deg, right-hand axis not drawn: scaled to the same panel as
-        degrees / 10) versus speed; ``axes[2, 0]``: largest singular value
+        speed; ``axes[1, 0]``: delay margin (ms; an infinite one, where the
+        loop's gain stays below one, marked above the curve) and the
+        disk-based phase margin (degrees / 10) versus speed; ``axes[2, 0]``: largest singular value
         of the loop L, of S = (I + L)^-1 and of T = L (I + L)^-1 at the
         actuators and at the sensors at ``U``.
 
@@ -1272,7 +1272,13 @@ def plot_active_robustness(design, U: float | None = None, *, ax=None):
     for k, at in enumerate(("actuators", "sensors")):
         margins.plot(speeds, r.values(at, "disk_gain_db"), f"C{k}o-", ms=3, label=f"disk gain margin, {at}")
         margins.plot(speeds, r.values(at, "gain_margin_db"), f"C{k}--", label=f"classical gain margin, {at}")
-        delays.plot(speeds, 1e3 * r.values(at, "delay_margin_s"), f"C{k}o-", ms=3, label=f"delay margin, {at} [ms]")
+        delay = 1e3 * r.values(at, "delay_margin_s")
+        delays.plot(speeds, np.where(np.isfinite(delay), delay, np.nan), f"C{k}o-", ms=3,
+                    label=f"delay margin, {at} [ms]")
+        if not np.all(np.isfinite(delay)):   # no eigenvalue of L reaches the unit circle: no delay destabilises
+            top = np.nanmax(np.where(np.isfinite(delay), delay, np.nan)) if np.any(np.isfinite(delay)) else 1.0
+            delays.plot(speeds[~np.isfinite(delay)], np.full(int(np.sum(~np.isfinite(delay))), 2 * top), f"C{k}^",
+                        ms=5, label=f"delay margin infinite (|L| < 1), {at}")
         delays.plot(speeds, 0.1 * r.values(at, "disk_phase_deg"), f"C{k}:", label=f"disk phase margin / 10, {at} [deg]")
     margins.set_ylabel("margin [dB]")
     margins.set_yscale("log")

@@ -45,9 +45,9 @@ from numpy.polynomial import chebyshev
 
 from ..errors import RunError
 from .loops import delay_split
-from .schedule import Schedule
+from .schedule import Schedule, table_speeds
 
-__all__ = ["Certificate", "certify"]
+__all__ = ["Certificate"]
 
 _CONTINUOUS_DEGREE = 4
 _FIT_RTOL = 1e-7
@@ -74,6 +74,12 @@ class Certificate:
         Intervals that could not be certified (empty when ``certified``).
     smallest_step_mps : float
         The shortest certified interval.
+
+    Examples
+    --------
+    >>> from trainss.active.certificate import Certificate
+    >>> Certificate((0.0, 400.0), True, 120, [], 0.2).to_dict()["certified"]
+    True
     """
 
     range_mps: tuple[float, float]
@@ -83,7 +89,14 @@ class Certificate:
     smallest_step_mps: float
 
     def to_dict(self) -> dict:
-        """JSON-ready summary."""
+        """JSON-ready summary.
+
+        Examples
+        --------
+        >>> from trainss.active.certificate import Certificate
+        >>> Certificate((0.0, 400.0), False, 9, [(390.0, 400.0)], 0.2).to_dict()["failed_mps"]
+        [[390.0, 400.0]]
+        """
         return {"range_mps": list(self.range_mps), "certified": self.certified, "nodes": self.nodes,
                 "failed_mps": [list(f) for f in self.failed_mps], "smallest_step_mps": self.smallest_step_mps}
 
@@ -95,7 +108,7 @@ def _pieces(schedule: Schedule, lo: float, hi: float) -> np.ndarray:
         s = schedule.speeds_mps
         speeds += list(0.5 * (s[:-1] + s[1:]))
     elif schedule.rule == "linear":
-        speeds += list(schedule.table_speeds() if schedule.tabulated else schedule.speeds_mps)
+        speeds += list(table_speeds(schedule) if schedule.tabulated else schedule.speeds_mps)
     return np.unique(np.clip(np.array(speeds, dtype=float), lo, hi))
 
 

@@ -57,7 +57,7 @@ from .layout import DESIGN_SCALE, Layout, Weights, cars, sensor_noise as noise_d
 from .loops import Hardware, PlantPolynomial, applied, decays, loop_plant
 from .lqg import noise_intensity
 from .robustness import RobustnessReport, margins_at
-from .schedule import Schedule, plant_builder, setting
+from .schedule import Schedule, design_schedule, extend, plant_builder, setting, spectrum, stable_at, uses
 from .statistics import SpeedReport, crest_factor, gaussian_exceedance, loop_statistics
 
 __all__ = ["METHODS", "ActiveDesign", "design_active"]
@@ -130,6 +130,8 @@ class ActiveDesign:
     certificate : Certificate or None
         Where stability between the check speeds is proved (None when not
         asked for).
+    tuning : dict or None
+        The skyhook tuning's result (gains, roll-off, IPOPT's status).
 
     Examples
     --------
@@ -220,7 +222,9 @@ class ActiveDesign:
 
     def closed_loop(self, U: float, outputs: Iterable[str] | str = ("comfort",), hold: bool = False
                     ) -> control.StateSpace:
-        """The train with its hardware and the controller at speed U, SI units, continuous time.
+        """The train, its hardware and the controller at U, SI.
+
+        Continuous time.
 
         Parameters
         ----------
@@ -278,7 +282,7 @@ class ActiveDesign:
                           name="closed loop", params={"U": float(U), "train": self.params})
 
     def to_dict(self) -> dict:
-        """JSON-ready summary (SI; non-finite values as None are left to the printer).
+        """JSON-ready summary (SI; non-finite values left to the printer).
 
         Examples
         --------
@@ -352,7 +356,7 @@ class ActiveDesign:
         return plot_active_design(self, ax=ax)
 
     def plot_robustness(self, U: float | None = None, ax=None):
-        """Margins versus speed, and the loop's singular values, S and T at one speed.
+        """Margins versus speed; the loop, S and T at one speed.
 
         Parameters
         ----------
@@ -384,21 +388,21 @@ class ActiveDesign:
 def _first_loss(schedule: Schedule, speeds: np.ndarray, known: list) -> tuple[float, str]:
     """First speed at which the closed loop loses stability (bisected to 1e-4), and its type.
 
-    ``known`` holds the verdict (`Schedule.stable_at`) at ``speeds`` where already computed (None
+    ``known`` holds the verdict (`schedule.stable_at`) at ``speeds`` where already computed (None
     elsewhere). A loop unstable at the first speed gives that speed and type ``"unstable"``; the ends'
     designs are held.
     """
     previous = None
     for U, stable in zip(speeds, known):
-        stable = schedule.stable_at(float(U), hold=True)[0] if stable is None else stable
+        stable = stable_at(schedule, float(U), hold=True)[0] if stable is None else stable
         if not stable:
             if previous is None:
                 return float(U), "unstable"
             lo, hi = previous, float(U)
             while hi - lo > _CRITICAL_RTOL * hi:
                 mid = 0.5 * (lo + hi)
-                lo, hi = (mid, hi) if schedule.stable_at(mid, hold=True)[0] else (lo, mid)
-            eigenvalues = schedule.spectrum(hi, hold=True)
+                lo, hi = (mid, hi) if stable_at(schedule, mid, hold=True)[0] else (lo, mid)
+            eigenvalues = spectrum(schedule, hi, hold=True)
             lead = eigenvalues[np.argmax(eigenvalues.real)]
             return hi, "flutter" if abs(lead.imag) > 1e-6 * max(1.0, abs(lead)) else "divergence"
         previous = float(U)
@@ -443,7 +447,7 @@ def _report_speeds(schedule: Schedule) -> np.ndarray:
 def _statistics(schedule: Schedule, params: TrainParameters, field: BuffetingForce, U: float, plant_at,
                 keep_psd: bool = False):
     """loop_statistics at U, or None where the loop is not asymptotically stable (unbounded RMS)."""
-    if not schedule.stable_at(U, hold=True)[0]:
+    if not stable_at(schedule, U, hold=True)[0]:
         return None
     hardware = schedule.setting.hardware
     return loop_statistics(plant_at(U), schedule.controller_matrices(U, hold=True), params.replace(U=U), field,
@@ -495,7 +499,7 @@ def _robustness(schedule: Schedule, params: TrainParameters, speeds: np.ndarray,
                                             max(float(speeds[-1]), 1.0))
         perturbed = Schedule(setting=dataclasses.replace(s, loop_plant_polynomial=loop), speeds_mps=schedule.speeds_mps,
                              designs=schedule.designs, range_mps=schedule.range_mps, tabulated=schedule.tabulated)
-        verdicts = [perturbed.stable_at(float(U), hold=True) for U in speeds]
+        verdicts = [stable_at(perturbed, float(U), hold=True) for U in speeds]
         stable &= np.array([v[0] for v in verdicts])
         worst = np.maximum(worst, [v[1] for v in verdicts])
     return RobustnessReport(speeds_mps=speeds, actuators=tuple(f[0] for f in found),
@@ -669,13 +673,13 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
 
         fixed, tuning = tune_skyhook(s, params, field_, positive, force_limit)
         s = dataclasses.replace(s, fixed=fixed)
-    schedule = Schedule.designed(s, positive, (lo, hi))
+    schedule = design_schedule(s, positive, (lo, hi))
 
     # stability at every check speed, by direct eigenvalues of the loop; the schedule is refined where the
     # margin falls below sigma / 2, where the certificate cannot prove stability between the check speeds, and
     # (meet_limits) where a speed of the range breaks a limit between the schedule speeds
     check = np.unique(np.concatenate([grid, [lo, hi, U_design], np.arange(lo, hi, step)]))
-    verdicts = [schedule.stable_at(float(U)) for U in check]
+    verdicts = [stable_at(schedule, float(U)) for U in check]
     flags, closed = np.array([v[0] for v in verdicts]), np.array([v[1] for v in verdicts])
     certificate = per_speed = None
     saturation_limits = (float(force_limit), saturation, clearance, duration)
@@ -698,10 +702,10 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
         added = np.unique(added[(added > 0) & ~np.isin(added, schedule.speeds_mps)]) if added.size else added
         if not added.size or schedule.rule == "constant":
             break
-        schedule = schedule.extended(added)
+        schedule = extend(schedule, added)
         certificate = per_speed = None
-        for i in np.flatnonzero(schedule.uses(check, added)):
-            flags[i], closed[i] = schedule.stable_at(float(check[i]))
+        for i in np.flatnonzero(uses(schedule, check, added)):
+            flags[i], closed[i] = stable_at(schedule, float(check[i]))
     stable = bool(np.all(flags))
     if certificate is None and certify_range and stable:
         certificate = certify(schedule, lo, hi)

@@ -19,7 +19,7 @@ from .disturbance import Disturbance
 from .layout import Layout, Weights
 from .loops import DiscretePlant, LoopPlant, discretise
 
-__all__ = ["DesignModel", "design_model", "SampledModel", "sampled_model"]
+__all__ = []
 
 
 @dataclass(frozen=True)

@@ -20,7 +20,7 @@ from ..buffeting import BuffetingForce, force_csd
 from ..parameters import TrainParameters
 from .layout import DESIGN_SCALE
 
-__all__ = ["Disturbance", "disturbance_model"]
+__all__ = []
 
 _HALF_POWER = math.sqrt(2 * math.log(2))
 

@@ -20,7 +20,7 @@ import scipy.io
 
 from ..errors import InputError, InputTypeError
 
-__all__ = ["save_controller", "controllers", "plants", "RULE_TEXT"]
+__all__ = ["save_controller", "controllers", "plants"]
 
 RULE_TEXT = {
     "linear": "between schedule speeds: LQG gains K, L linear in U with the observer's model exact at U "
@@ -38,7 +38,7 @@ def _strings(names) -> np.ndarray:
 
 
 def save_controller(design, path) -> pathlib.Path:
-    """Write the design's controllers and plants per schedule speed to a `.mat` file.
+    """Write the controllers and plants per speed to a `.mat` file.
 
     Parameters
     ----------
@@ -61,7 +61,7 @@ def save_controller(design, path) -> pathlib.Path:
     ...                   robustness=False)
     >>> out = save_controller(d, pathlib.Path(tempfile.mkdtemp()) / "k.mat")
     >>> scipy.io.loadmat(out)["controller_A"].shape[0]
-    2
+    3
     """
     if not isinstance(path, (str, pathlib.Path)):
         raise InputTypeError(f"path = {path!r} is not a str or pathlib.Path")
@@ -87,7 +87,9 @@ def save_controller(design, path) -> pathlib.Path:
 
 
 def controllers(design) -> list:
-    """The controller at every schedule speed as `control.StateSpace` (`Schedule.controllers`).
+    """The controller at every schedule speed (python-control).
+
+    `Schedule.controllers`.
 
     Parameters
     ----------
@@ -105,13 +107,15 @@ def controllers(design) -> list:
     >>> d = design_active(preset("sakuma2008-table2", n_cars=1), speeds=[50, 100], critical_scan_max=200.0,
     ...                   robustness=False)
     >>> [k.params["U"] for k in controllers(d)]
-    [50.0, 100.0]
+    [50.0, 100.0, 102.3]
     """
     return design.schedule.controllers()
 
 
 def plants(design) -> list:
-    """The train with its hardware at every schedule speed as `control.StateSpace` (`Schedule.plant`).
+    """The train with its hardware at every schedule speed.
+
+    `Schedule.plant`, as python-control objects.
 
     Parameters
     ----------

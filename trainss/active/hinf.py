@@ -33,7 +33,7 @@ from ..errors import InputError
 from .._critical import eigensystem
 from .loops import decays
 
-__all__ = ["GeneralizedPlant", "HinfSolution", "hinf_synthesis", "hinf_norm", "is_below", "BACKOFF"]
+__all__ = []
 
 BACKOFF = 0.01          # the returned controller's gamma is 1 % above the bisected optimum
 GAMMA_RTOL = 1e-4       # the bisection stops when hi / lo < 1 + GAMMA_RTOL

@@ -17,7 +17,7 @@ from ..errors import InputError, InputTypeError
 from .._checks import car_list, real_scalar
 from ..plant import FLOOR_POINTS, PlantScale, input_names
 
-__all__ = ["DEFAULT_SENSOR_NOISE", "DESIGN_SCALE", "Layout", "Weights", "sensor_noise", "cars", "weight", "WEIGHT_SPAN"]
+__all__ = ["DEFAULT_SENSOR_NOISE"]
 
 DEFAULT_SENSOR_NOISE = {"stroke": 1e-5, "velocity": 1e-4, "acceleration": 1e-3}
 """One-sided noise densities of the sensors: m, m/s and m/s^2 per sqrt(Hz)."""

@@ -32,8 +32,7 @@ from ..errors import InputError, InputTypeError, RunError
 from .._checks import positive_int, real_scalar
 from .._critical import eigensystem
 
-__all__ = ["Hardware", "LoopPlant", "PlantPolynomial", "DiscretePlant", "discretise", "hold_integrals", "place",
-           "delay_split", "siso_realisation", "loop_plant", "applied", "decays"]
+__all__ = ["Hardware"]
 
 _DC_GAIN_RTOL = 1e-6
 _MAX_PADE = 10
@@ -102,7 +101,7 @@ _IDENTITY = (np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.ones((1, 1
 
 @dataclass(frozen=True)
 class Hardware:
-    """What sits between the controller and the train: actuators, sensors, delay, sampling.
+    """Actuators, sensors, delay and sampling around the train.
 
     Parameters
     ----------
@@ -189,14 +188,14 @@ class Hardware:
         return (not self.sampled and self.delay_s == 0 and self._chains[0][0].size == 0
                 and self._chains[1][0].size == 0)
 
-    def command_chain(self, delay_s: float):
+    def _command_chain(self, delay_s: float):
         """SISO (A, B, C, D) from a command to the applied force: a Pade delay of ``delay_s``, then the actuator."""
         actuator = self._chains[0]
         if delay_s == 0:
             return actuator
         return _series(_pade(delay_s, self.pade_order), actuator)
 
-    def sensor_chain(self):
+    def _sensor_chain(self):
         """SISO (A, B, C, D) of every sensor."""
         return self._chains[1]
 
@@ -287,8 +286,8 @@ def loop_plant(train: control.StateSpace, forces: list[str], actuators: list[str
     F_cols, u_cols = [inputs.index(n) for n in forces], [inputs.index(n) for n in actuators]
     z_rows, y_rows = [labels.index(n) for n in performance], [labels.index(n) for n in measurements]
     n_u, n_y, n_t = len(actuators), len(measurements), A_t.shape[0]
-    a_i, b_i, c_i, d_i = hardware.command_chain(delay_s)
-    a_s, b_s, c_s, d_s = hardware.sensor_chain()
+    a_i, b_i, c_i, d_i = hardware._command_chain(delay_s)
+    a_s, b_s, c_s, d_s = hardware._sensor_chain()
     eye_u, eye_y = np.eye(n_u), np.eye(n_y)
     A_in, B_in, C_in, D_in = (np.kron(eye_u, m) for m in (a_i, b_i, c_i, d_i))
     A_s, B_s, C_s, D_s = (np.kron(eye_y, m) for m in (a_s, b_s, c_s, d_s))

@@ -21,7 +21,7 @@ from .._critical import eigensystem
 from .design_model import DesignModel, SampledModel
 from .layout import DESIGN_SCALE, Layout, Weights
 
-__all__ = ["noise_intensity", "require_reachable", "lqg_gains", "sampled_lqg_gains", "observer_controller"]
+__all__ = []
 
 
 def noise_intensity(layout: Layout) -> np.ndarray:

@@ -34,8 +34,7 @@ import scipy.optimize
 
 from .statistics import Modal
 
-__all__ = ["LoopTransfer", "loop_transfer", "Margins", "margins", "disk_margin_values", "HAS_MU", "RobustnessReport",
-           "loop_response", "margins_at"]
+__all__ = ["Margins", "RobustnessReport"]
 
 try:
     from slycot import ab13md
@@ -179,7 +178,7 @@ def _smallest_alpha(evaluate, omega: np.ndarray, L: np.ndarray) -> tuple[float, 
 
 @dataclass(frozen=True)
 class Margins:
-    """Stability margins of the loop broken at the actuators or the sensors, at one speed.
+    """Stability margins of the loop broken at one place, one speed.
 
     Attributes
     ----------
@@ -201,6 +200,12 @@ class Margins:
         when no eigenvalue of L reaches the unit circle).
     delay_frequency_hz : float
         Where the loop goes unstable under that delay.
+
+    Examples
+    --------
+    >>> from trainss.active.robustness import Margins
+    >>> Margins("actuators", 1.2, 9.8, 54.0, 55.3, 11.5, 71.8, 18.2, 0.0097, 20.2).delay_margin_s
+    0.0097
     """
 
     at: str
@@ -215,6 +220,14 @@ class Margins:
     delay_frequency_hz: float
 
     def to_dict(self) -> dict:
+        """JSON-ready fields (NaN as None).
+
+        Examples
+        --------
+        >>> from trainss.active.robustness import Margins
+        >>> Margins("actuators", 1.2, 9.8, 54.0, 55.3, 11.5, 71.8, 18.2, 0.0097, 20.2).to_dict()["at"]
+        'actuators'
+        """
         return {key: (None if isinstance(value, float) and math.isnan(value) else value)
                 for key, value in self.__dict__.items()}
 
@@ -307,7 +320,7 @@ def margins(loop: LoopTransfer) -> Margins:
 
 @dataclass(frozen=True)
 class RobustnessReport:
-    """Margins of the loop at each speed, and its stability under parameter uncertainty.
+    """Margins at each speed, and stability under uncertainty.
 
     Attributes
     ----------
@@ -326,6 +339,15 @@ class RobustnessReport:
         The loop stable at every corner, per speed.
     corners : int
         The corners tried at each speed.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from trainss.active.robustness import Margins, RobustnessReport
+    >>> m = Margins("actuators", 1.2, 9.8, 54.0, 55.3, 11.5, 71.8, 18.2, 0.0097, 20.2)
+    >>> r = RobustnessReport(np.array([100.0]), (m,), (m,), {}, np.zeros(0), np.ones(0, bool), 0)
+    >>> r.positive, r.robustly_stable
+    (True, True)
     """
 
     speeds_mps: np.ndarray
@@ -337,7 +359,28 @@ class RobustnessReport:
     corners: int
 
     def values(self, at: str, name: str) -> np.ndarray:
-        """One margin (a `Margins` field) per speed, at ``"actuators"`` or ``"sensors"``."""
+        """One margin (a `Margins` field) per speed.
+
+        Parameters
+        ----------
+        at : {"actuators", "sensors"}
+            Where the loop is broken.
+        name : str
+            A `Margins` field, e.g. ``"disk_gain_db"``.
+
+        Returns
+        -------
+        ndarray
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from trainss.active.robustness import Margins, RobustnessReport
+        >>> m = Margins("actuators", 1.2, 9.8, 54.0, 55.3, 11.5, 71.8, 18.2, 0.0097, 20.2)
+        >>> RobustnessReport(np.array([100.0]), (m,), (m,), {}, np.zeros(0), np.ones(0, bool), 0).values(
+        ...     "sensors", "phase_margin_deg")
+        array([71.8])
+        """
         return np.array([getattr(m, name) for m in getattr(self, at)], dtype=float)
 
     @property
@@ -356,6 +399,17 @@ class RobustnessReport:
         return bool(np.all(self.uncertain_stable))
 
     def to_dict(self) -> dict:
+        """JSON-ready summary.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from trainss.active.robustness import Margins, RobustnessReport
+        >>> m = Margins("actuators", 1.2, 9.8, 54.0, 55.3, 11.5, 71.8, 18.2, 0.0097, 20.2)
+        >>> RobustnessReport(np.array([100.0]), (m,), (m,), {}, np.zeros(0), np.ones(0, bool), 0).to_dict()[
+        ...     "positive_margins"]
+        True
+        """
         return {"speeds_mps": self.speeds_mps.tolist(),
                 "actuators": [m.to_dict() for m in self.actuators], "sensors": [m.to_dict() for m in self.sensors],
                 "positive_margins": self.positive,

@@ -40,7 +40,7 @@ from .loops import Hardware, LoopPlant, PlantPolynomial, applied, decays, discre
 from .lqg import lqg_gains, noise_intensity, observer_controller, require_reachable, sampled_lqg_gains
 from .statistics import crest_factor, loop_statistics
 
-__all__ = ["Schedule", "Setting", "setting", "plant_builder", "close", "to_si", "generalized_plant", "RULES"]
+__all__ = ["Schedule"]
 
 RULES = {"lqg": "linear", "hinf": "nearest", "skyhook": "constant"}
 _LIMIT_SHARE = 0.97        # a design meets the limits with this share of them: the rule between speeds may add some
@@ -230,26 +230,30 @@ class Schedule:
 
     Attributes
     ----------
-    method : str
-        ``"lqg"``, ``"hinf"`` or ``"skyhook"``.
-    rule : str
-        ``"linear"``, ``"nearest"`` or ``"constant"`` (module docstring).
+    setting : Setting
+        What the designs depend on: the train, the layout, the weights, the
+        hardware, the disturbance model and the plants.
     speeds_mps : ndarray
         The schedule speeds, m/s: where the controller was designed (and,
         for a sampled LQG, where its matrices are tabulated).
+    designs : tuple
+        The design at each schedule speed, in the design's units (mm, mrad,
+        kN): LQG gains (K, L), or an H-infinity controller with its gamma.
     range_mps : tuple of float
         The designed range of speeds, m/s.
-    dt : float or None
-        Sample period of a discrete-time controller, s.
-    measurements, commands : list of str
-        The controller's inputs (SI: m, m/s, m/s^2) and outputs (N).
+    tabulated : tuple
+        A sampled LQG's controller matrices at each table speed.
+    force_factors : tuple of float
+        The factor on the force scale at each schedule speed (1 unless
+        ``meet_limits`` raised the force weight there).
 
     Examples
     --------
     >>> from trainss import design_active, preset
-    >>> d = design_active(preset("sakuma2008-table2", n_cars=1), speeds=[50, 100], critical_scan_max=200.0)
+    >>> d = design_active(preset("sakuma2008-table2", n_cars=1), speeds=[50, 100], critical_scan_max=200.0,
+    ...                   robustness=False, certify_range=False)
     >>> d.schedule.rule, d.schedule.range_mps
-    ('linear', (50.0, 100.0))
+    ('linear', (50.0, 102.3))
     """
 
     setting: Setting
@@ -279,54 +283,6 @@ class Schedule:
     def commands(self) -> list[str]:
         return self.setting.layout.actuator_names
 
-    @classmethod
-    def designed(cls, s: Setting, speeds: Iterable[float], range_mps: tuple[float, float]) -> "Schedule":
-        """A schedule designed at ``speeds`` (positive) for the range ``range_mps``."""
-        empty = cls(setting=s, speeds_mps=np.zeros(0), designs=(), range_mps=range_mps)
-        return empty.extended(speeds)
-
-    def extended(self, speeds: Iterable[float]) -> "Schedule":
-        """The schedule with designs at further speeds."""
-        if self.method == "skyhook":  # one controller: the speeds are those it was tuned at
-            speeds = np.unique(np.concatenate([self.speeds_mps, np.asarray(list(speeds), dtype=float)]))
-            return dataclasses.replace(self, speeds_mps=speeds)
-        new = [float(U) for U in np.unique(np.asarray(list(speeds), dtype=float)) if U not in self.speeds_mps]
-        merged = dict(zip(self.speeds_mps.tolist(), zip(self.designs, self.force_factors)))
-        merged.update({U: _designed(self.setting, U) for U in new})
-        order = sorted(merged)
-        out = dataclasses.replace(self, speeds_mps=np.array(order), designs=tuple(merged[U][0] for U in order),
-                                  force_factors=tuple(merged[U][1] for U in order))
-        if self.method == "lqg" and self.setting.hardware.sampled:
-            # the table's entries at design speeds do not change; the range's start holds the lowest design's
-            known = dict(zip(self.table_speeds().tolist(), self.tabulated)) if self.tabulated else {}
-            start = self.range_mps[0]
-            table = tuple(known[U] if U in known and U != start and U not in new else out._sampled_lqg(U)
-                          for U in out.table_speeds().tolist())
-            out = dataclasses.replace(out, tabulated=table)
-        return out
-
-    def table_speeds(self) -> np.ndarray:
-        """Where a sampled LQG's matrices are tabulated: the schedule speeds and the range's start."""
-        return np.unique(np.concatenate([[self.range_mps[0]], self.speeds_mps]))
-
-    def _sampled_lqg(self, U: float):
-        K, L = _interpolate(self.speeds_mps, list(self.designs), U)
-        plant = sampled_model(self.setting.design_model(U), self.dt, self.setting.hardware.delay_s).plant
-        return observer_controller(plant.Phi, plant.Gamma, plant.C, plant.D, K, L)
-
-    def uses(self, speeds: np.ndarray, designs: np.ndarray) -> np.ndarray:
-        """Which of ``speeds`` have a controller made from any of the schedule speeds ``designs``."""
-        grid = self.speeds_mps
-        if self.rule == "constant":
-            return np.zeros(speeds.size, dtype=bool)
-        if self.rule == "nearest":
-            nearest = grid[np.argmin(np.abs(speeds[:, None] - grid[None, :]), axis=1)]
-            return np.isin(nearest, designs)
-        grid = self.table_speeds() if self.tabulated else grid
-        upper = np.clip(np.searchsorted(grid, speeds), 0, grid.size - 1)
-        lower = np.clip(upper - 1, 0, grid.size - 1)
-        return np.isin(grid[upper], designs) | np.isin(grid[lower], designs)
-
     # ---- the controller ------------------------------------------------------------------------
     def _check(self, U: Any, hold: bool) -> float:
         if hold:
@@ -334,7 +290,7 @@ class Schedule:
         lo, hi = self.range_mps
         return real_scalar("U", U, low=lo, high=hi, unit="m/s")
 
-    def scaled_controller(self, U: float, near: float | None = None) -> tuple:
+    def _scaled(self, U: float, near: float | None = None) -> tuple:
         """(A_k, B_k, C_k, D_k) at U in the design's units (U already checked; the ends held beyond).
 
         ``near``: for the nearest rule, the design nearest to this speed (a piece's own, at its ends).
@@ -344,14 +300,38 @@ class Schedule:
         if self.rule == "nearest":
             return self.designs[int(np.argmin(np.abs(self.speeds_mps - (U if near is None else near))))][:4]
         if self.tabulated:
-            return _interpolate(self.table_speeds(), list(self.tabulated), U)
+            return _interpolate(table_speeds(self), list(self.tabulated), U)
         K, L = _interpolate(self.speeds_mps, list(self.designs), U)
         model = self.setting.design_model(U)
         return observer_controller(model.A, model.B_u, model.C_m, model.D_m, K, L)
 
     def controller_matrices(self, U: float, hold: bool = False, near: float | None = None) -> tuple:
-        """(A_k, B_k, C_k, D_k) at U in SI: inputs m, m/s, m/s^2; outputs N (``near``: `scaled_controller`)."""
-        return to_si(self.scaled_controller(self._check(U, hold), near))
+        """The controller's matrices at U, SI (m, m/s, m/s^2 in; N out).
+
+        Parameters
+        ----------
+        U : float
+            Train speed, m/s, within ``range_mps`` (unless ``hold``).
+        hold : bool
+            Beyond the range, hold the design of its nearer end.
+        near : float, optional
+            For the nearest rule, take the design nearest to this speed
+            instead of U (a piece's own design at a switch).
+
+        Returns
+        -------
+        tuple of ndarray
+            (A_k, B_k, C_k, D_k); discrete time for a sampled design.
+
+        Examples
+        --------
+        >>> from trainss import design_active, preset
+        >>> d = design_active(preset("sakuma2008-table2", n_cars=1), speeds=[50, 100], critical_scan_max=200.0,
+        ...                   robustness=False, certify_range=False)
+        >>> [m.shape for m in d.schedule.controller_matrices(75.0)][1:3]
+        [(8, 6), (2, 8)]
+        """
+        return to_si(self._scaled(self._check(U, hold), near))
 
     def controller(self, U: float, hold: bool = False) -> control.StateSpace:
         """The controller at speed U, SI units.
@@ -373,7 +353,8 @@ class Schedule:
         Examples
         --------
         >>> from trainss import design_active, preset
-        >>> d = design_active(preset("sakuma2008-table2", n_cars=1), speeds=[50, 100], critical_scan_max=200.0)
+        >>> d = design_active(preset("sakuma2008-table2", n_cars=1), speeds=[50, 100], critical_scan_max=200.0,
+        ...                   robustness=False, certify_range=False)
         >>> d.schedule.controller(75.0).output_labels
         ['u_front[1]', 'u_rear[1]']
         """
@@ -393,14 +374,17 @@ class Schedule:
         Examples
         --------
         >>> from trainss import design_active, preset
-        >>> d = design_active(preset("sakuma2008-table2", n_cars=1), speeds=[50, 100], critical_scan_max=200.0)
+        >>> d = design_active(preset("sakuma2008-table2", n_cars=1), speeds=[50, 100], critical_scan_max=200.0,
+        ...                   robustness=False, certify_range=False)
         >>> len(d.schedule.controllers()) == d.schedule.speeds_mps.size
         True
         """
         return [self.controller(float(U)) for U in self.speeds_mps]
 
     def gains(self) -> dict:
-        """The LQG gains at the schedule speeds, SI at the ports: u = -K x_hat, x_hat' = ... + L y.
+        """The LQG gains at the schedule speeds, SI at the ports.
+
+        u = -K x_hat, x_hat' = ... + L y.
 
         Returns
         -------
@@ -414,9 +398,10 @@ class Schedule:
         Examples
         --------
         >>> from trainss import design_active, preset
-        >>> d = design_active(preset("sakuma2008-table2", n_cars=1), speeds=[50, 100], critical_scan_max=200.0)
+        >>> d = design_active(preset("sakuma2008-table2", n_cars=1), speeds=[50, 100], critical_scan_max=200.0,
+        ...                   robustness=False, certify_range=False)
         >>> d.schedule.gains()["K"].shape[:2]
-        (2, 2)
+        (3, 2)
         """
         if self.method != "lqg":
             return {}
@@ -426,7 +411,26 @@ class Schedule:
 
     # ---- the plant and the closed loop ---------------------------------------------------------
     def loop_plant(self, U: float) -> LoopPlant:
-        """The train with its hardware at U, SI (continuous time), without the comfort weighting's states."""
+        """The train with its hardware at U, SI, without W_d states.
+
+        Parameters
+        ----------
+        U : float
+            Train speed, m/s.
+
+        Returns
+        -------
+        LoopPlant
+            Its matrices A, B_F, B_u, C_z, D_zF, D_zu, C_y, D_yF, D_yu.
+
+        Examples
+        --------
+        >>> from trainss import design_active, preset
+        >>> d = design_active(preset("sakuma2008-table2", n_cars=1), speeds=[50, 100], critical_scan_max=200.0,
+        ...                   robustness=False, certify_range=False)
+        >>> d.schedule.loop_plant(75.0).B_u.shape
+        (4, 2)
+        """
         return self.setting.loop_plant_polynomial(U)
 
     def plant(self, U: float) -> control.StateSpace:
@@ -449,7 +453,8 @@ class Schedule:
         Examples
         --------
         >>> from trainss import design_active, preset
-        >>> d = design_active(preset("sakuma2008-table2", n_cars=1), speeds=[50, 100], critical_scan_max=200.0)
+        >>> d = design_active(preset("sakuma2008-table2", n_cars=1), speeds=[50, 100], critical_scan_max=200.0,
+        ...                   robustness=False, certify_range=False)
         >>> d.schedule.plant(75.0).input_labels[-2:]
         ['u_front[1]', 'u_rear[1]']
         """
@@ -457,12 +462,57 @@ class Schedule:
         return self.setting.analysis_plant(U).system(U=U)
 
     def discrete_plant(self, U: float):
-        """The sampled plant at U (SI) with the delay taken exactly, from the commands to the measurements."""
+        """The sampled plant at U, SI, the delay taken exactly.
+
+        From the commands to the measurements (`loops.discretise`); needs a
+        sampled design.
+
+        Parameters
+        ----------
+        U : float
+            Train speed, m/s.
+
+        Returns
+        -------
+        DiscretePlant
+            Phi, Gamma, C, D of xi[k+1] = Phi xi + Gamma u, y = C xi + D u.
+
+        Examples
+        --------
+        >>> from trainss import Hardware, design_active, preset
+        >>> d = design_active(preset("sakuma2008-table2", n_cars=1), speeds=[50, 100], critical_scan_max=200.0,
+        ...                   hardware=Hardware(sample_hz=500.0), robustness=False, certify_range=False)
+        >>> d.schedule.discrete_plant(75.0).dt
+        0.002
+        """
         p = self.loop_plant(U)
         return discretise(p.A, p.B_u, p.C_y, p.D_yu, self.dt, self.setting.hardware.delay_s)
 
     def loop_matrix(self, U: float, hold: bool = False, near: float | None = None) -> np.ndarray:
-        """The closed loop's state matrix at U (continuous) or its transition matrix (sampled), SI."""
+        """The closed loop's state (or transition) matrix at U, SI.
+
+        Parameters
+        ----------
+        U : float
+            Train speed, m/s, within ``range_mps`` (unless ``hold``).
+        hold : bool
+            Beyond the range, hold the design of its nearer end.
+        near : float, optional
+            See `controller_matrices`.
+
+        Returns
+        -------
+        ndarray
+            The plant's states, then the controller's.
+
+        Examples
+        --------
+        >>> from trainss import design_active, preset
+        >>> d = design_active(preset("sakuma2008-table2", n_cars=1), speeds=[50, 100], critical_scan_max=200.0,
+        ...                   robustness=False, certify_range=False)
+        >>> d.schedule.loop_matrix(75.0).shape
+        (12, 12)
+        """
         A_k, B_k, C_k, D_k = self.controller_matrices(U, hold, near)
         if self.dt is None:
             p = self.loop_plant(U)
@@ -470,30 +520,40 @@ class Schedule:
         d = self.discrete_plant(U)
         return close(d.Phi, d.Gamma, d.C, d.D, A_k, B_k, C_k)
 
-    def spectrum(self, U: float, hold: bool = False) -> np.ndarray:
-        """The closed loop's eigenvalues at U, as rates s (1/s; sampled: ln z / dt)."""
-        eigenvalues = eigensystem(self.loop_matrix(U, hold))
-        if self.dt is None:
-            return eigenvalues
-        with np.errstate(divide="ignore"):
-            return np.log(eigenvalues) / self.dt
-
-    def stable_at(self, U: float, hold: bool = False) -> tuple[bool, float]:
-        """(every eigenvalue decays, the largest Re(s) in 1/s) of the closed loop at U (`loops.decays`)."""
-        rates = self.spectrum(U, hold)
-        return decays(rates), float(np.max(rates.real))
-
     def abscissa(self, U: float, hold: bool = False) -> float:
-        """Largest Re(s) of the closed loop at U, 1/s (sampled: ln|z| / dt of the largest |z|)."""
-        return self.stable_at(U, hold)[1]
+        """Largest Re(s) of the closed loop at U, 1/s.
 
-    def to_dict(self) -> dict:
-        """JSON-ready summary (no matrices: `trainss.active.export` writes them).
+        Sampled: ln|z| / dt of the largest |z|.
+
+        Parameters
+        ----------
+        U : float
+            Train speed, m/s, within ``range_mps`` (unless ``hold``).
+        hold : bool
+            Beyond the range, hold the design of its nearer end.
+
+        Returns
+        -------
+        float
 
         Examples
         --------
         >>> from trainss import design_active, preset
-        >>> d = design_active(preset("sakuma2008-table2", n_cars=1), speeds=[50, 100], critical_scan_max=200.0)
+        >>> d = design_active(preset("sakuma2008-table2", n_cars=1), speeds=[50, 100], critical_scan_max=200.0,
+        ...                   robustness=False, certify_range=False)
+        >>> bool(d.schedule.abscissa(75.0) < -0.5)
+        True
+        """
+        return stable_at(self, U, hold)[1]
+
+    def to_dict(self) -> dict:
+        """JSON-ready summary (no matrices: `export` writes them).
+
+        Examples
+        --------
+        >>> from trainss import design_active, preset
+        >>> d = design_active(preset("sakuma2008-table2", n_cars=1), speeds=[50, 100], critical_scan_max=200.0,
+        ...                   robustness=False, certify_range=False)
         >>> d.schedule.to_dict()["rule"]
         'linear'
         """
@@ -506,6 +566,72 @@ class Schedule:
             out["hinf"] = [{key: (list(value) if isinstance(value, tuple) else value)
                             for key, value in design[4].items()} for design in self.designs]
         return out
+
+
+def design_schedule(s: Setting, speeds: Iterable[float], range_mps: tuple[float, float]) -> Schedule:
+    """A schedule designed at ``speeds`` (positive) for the range ``range_mps``."""
+    return extend(Schedule(setting=s, speeds_mps=np.zeros(0), designs=(), range_mps=range_mps), speeds)
+
+
+def extend(schedule: Schedule, speeds: Iterable[float]) -> Schedule:
+    """The schedule with designs at further speeds."""
+    if schedule.method == "skyhook":  # one controller: the speeds are those it was tuned at
+        found = np.unique(np.concatenate([schedule.speeds_mps, np.asarray(list(speeds), dtype=float)]))
+        return dataclasses.replace(schedule, speeds_mps=found)
+    new = [float(U) for U in np.unique(np.asarray(list(speeds), dtype=float)) if U not in schedule.speeds_mps]
+    merged = dict(zip(schedule.speeds_mps.tolist(), zip(schedule.designs, schedule.force_factors)))
+    merged.update({U: _designed(schedule.setting, U) for U in new})
+    order = sorted(merged)
+    out = dataclasses.replace(schedule, speeds_mps=np.array(order), designs=tuple(merged[U][0] for U in order),
+                              force_factors=tuple(merged[U][1] for U in order))
+    if schedule.method == "lqg" and schedule.setting.hardware.sampled:
+        # the table's entries at design speeds do not change; the range's start holds the lowest design's
+        known = dict(zip(table_speeds(schedule).tolist(), schedule.tabulated)) if schedule.tabulated else {}
+        start = schedule.range_mps[0]
+        table = tuple(known[U] if U in known and U != start and U not in new else _sampled_lqg(out, U)
+                      for U in table_speeds(out).tolist())
+        out = dataclasses.replace(out, tabulated=table)
+    return out
+
+
+def table_speeds(schedule: Schedule) -> np.ndarray:
+    """Where a sampled LQG's matrices are tabulated: the schedule speeds and the range's start."""
+    return np.unique(np.concatenate([[schedule.range_mps[0]], schedule.speeds_mps]))
+
+
+def _sampled_lqg(schedule: Schedule, U: float):
+    K, L = _interpolate(schedule.speeds_mps, list(schedule.designs), U)
+    plant = sampled_model(schedule.setting.design_model(U), schedule.dt, schedule.setting.hardware.delay_s).plant
+    return observer_controller(plant.Phi, plant.Gamma, plant.C, plant.D, K, L)
+
+
+def uses(schedule: Schedule, speeds: np.ndarray, designs: np.ndarray) -> np.ndarray:
+    """Which of ``speeds`` have a controller made from any of the schedule speeds ``designs``."""
+    grid = schedule.speeds_mps
+    if schedule.rule == "constant":
+        return np.zeros(speeds.size, dtype=bool)
+    if schedule.rule == "nearest":
+        nearest = grid[np.argmin(np.abs(speeds[:, None] - grid[None, :]), axis=1)]
+        return np.isin(nearest, designs)
+    grid = table_speeds(schedule) if schedule.tabulated else grid
+    upper = np.clip(np.searchsorted(grid, speeds), 0, grid.size - 1)
+    lower = np.clip(upper - 1, 0, grid.size - 1)
+    return np.isin(grid[upper], designs) | np.isin(grid[lower], designs)
+
+
+def spectrum(schedule: Schedule, U: float, hold: bool = False) -> np.ndarray:
+    """The closed loop's eigenvalues at U, as rates s (1/s; sampled: ln z / dt)."""
+    eigenvalues = eigensystem(schedule.loop_matrix(U, hold))
+    if schedule.dt is None:
+        return eigenvalues
+    with np.errstate(divide="ignore"):
+        return np.log(eigenvalues) / schedule.dt
+
+
+def stable_at(schedule: Schedule, U: float, hold: bool = False) -> tuple[bool, float]:
+    """(every eigenvalue decays, the largest Re(s) in 1/s) of the closed loop at U (`loops.decays`)."""
+    rates = spectrum(schedule, U, hold)
+    return decays(rates), float(np.max(rates.real))
 
 
 def close(A: np.ndarray, B_u: np.ndarray, C_y: np.ndarray, D_yu: np.ndarray, A_k: np.ndarray, B_k: np.ndarray,

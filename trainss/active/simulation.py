@@ -45,6 +45,14 @@ _SIMILARITY_RTOL = 1e-6
 class ScheduleSimulation:
     """A time record of the scheduled loop.
 
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from trainss.active.simulation import ScheduleSimulation
+    >>> record = ScheduleSimulation(np.arange(3.0), np.full(3, 60.0), ["u_front[1]"], np.ones((1, 3)))
+    >>> record.signal("u_front[1]").tolist()
+    [1.0, 1.0, 1.0]
+
     Attributes
     ----------
     timepts : ndarray, (n_t,)
@@ -75,6 +83,13 @@ class ScheduleSimulation:
         Returns
         -------
         ndarray
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from trainss.active.simulation import ScheduleSimulation
+        >>> ScheduleSimulation(np.arange(2.0), np.full(2, 60.0), ["f_rear[1]"], np.zeros((1, 2))).signal("f_rear[1]")
+        array([0., 0.])
         """
         if name not in self.outputs:
             raise InputError(f"name = {name!r} is not a recorded signal; choose from {self.outputs}")
@@ -82,7 +97,7 @@ class ScheduleSimulation:
 
 
 def accelerating(start_mps: float, end_mps: float, acceleration: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """(timepts, speeds) of a train accelerating uniformly from ``start_mps`` to ``end_mps``.
+    """Times and speeds of a uniformly accelerating train.
 
     Parameters
     ----------
@@ -154,7 +169,7 @@ def _zoh(A: np.ndarray, B: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray
 
 def simulate_schedule(design, timepts: Any, speeds: Any, *, seed: int = 0, noise: bool = True,
                       speed_step_mps: float = 0.02) -> ScheduleSimulation:
-    """Simulate the scheduled closed loop of a train whose speed follows ``speeds``.
+    """Simulate the scheduled loop of a train of varying speed.
 
     Parameters
     ----------

@@ -38,8 +38,7 @@ from ..buffeting import BuffetingForce, force_csd
 from ..parameters import TrainParameters
 from .loops import LoopPlant, discretise
 
-__all__ = ["Modal", "LoopStatistics", "loop_statistics", "LoopPieces", "loop_pieces", "field_grid", "noise_grid",
-           "sampled_noise_psd", "FIELD_POINTS", "crest_factor", "gaussian_exceedance", "SpeedReport"]
+__all__ = ["SpeedReport"]
 
 FIELD_POINTS = 2049
 _NOISE_POINTS = 4000
@@ -267,6 +266,16 @@ class SpeedReport:
         and stroke clearance (against the peak stroke; inf when none given).
     peak_duration_s : float
         The duration the peaks are expected over, s.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from trainss.active.statistics import SpeedReport
+    >>> r = SpeedReport(np.array([100.0]), *([np.full((1, 1, 2), 3e3)] * 2), np.full((1, 1, 2), 3.8),
+    ...                  np.zeros((1, 1, 2)), *([np.full((1, 1, 2), 1e-3)] * 2), np.full((1, 1, 3), 0.01),
+    ...                  np.zeros(1), 5e3, 15e3, np.inf, 600.0)
+    >>> r.within_limits
+    True
     """
 
     speeds_mps: np.ndarray
@@ -304,7 +313,18 @@ class SpeedReport:
         return bool(np.all(self.force_ok & self.peak_ok & self.stroke_ok))
 
     def violations(self) -> list[str]:
-        """One line per limit not met: the speeds and the worst value."""
+        """One line per limit not met: the speeds and the worst value.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from trainss.active.statistics import SpeedReport
+        >>> r = SpeedReport(np.array([100.0]), *([np.full((1, 1, 2), 6e3)] * 2), np.full((1, 1, 2), 3.8),
+        ...                  np.zeros((1, 1, 2)), *([np.full((1, 1, 2), 1e-3)] * 2), np.full((1, 1, 3), 0.01),
+        ...                  np.zeros(1), 5e3, 15e3, np.inf, 600.0)
+        >>> r.violations()[0][:40]
+        'actuator RMS force exceeds its limit 500'
+        """
         lines = []
         for ok, values, limit, what, unit in (
                 (self.force_ok, self.force_rms_n, self.force_limit_n, "actuator RMS force", "N"),
@@ -318,6 +338,18 @@ class SpeedReport:
         return lines
 
     def to_dict(self) -> dict:
+        """JSON-ready arrays (non-finite as None), limits, verdicts.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from trainss.active.statistics import SpeedReport
+        >>> r = SpeedReport(np.array([100.0]), *([np.full((1, 1, 2), 3e3)] * 2), np.full((1, 1, 2), 3.8),
+        ...                  np.zeros((1, 1, 2)), *([np.full((1, 1, 2), 1e-3)] * 2), np.full((1, 1, 3), 0.01),
+        ...                  np.zeros(1), 5e3, 15e3, np.inf, 600.0)
+        >>> r.to_dict()["limits"]["stroke_clearance_m"] is None
+        True
+        """
         def listed(a):
             return np.where(np.isfinite(a), a, None).tolist() if isinstance(a, np.ndarray) else a
 

@@ -33,7 +33,7 @@ from .layout import DESIGN_SCALE
 from .lqg import noise_intensity
 from .statistics import field_grid, loop_pieces, noise_grid
 
-__all__ = ["tune_skyhook", "skyhook_controller"]
+__all__ = []
 
 _FIELD_POINTS = 241
 _NOISE_POINTS = 241

@@ -82,6 +82,9 @@ def _add(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--uncertainty", metavar="FIELD=SPREAD,...",
                         help="relative half-ranges of train fields for the robust-stability check, e.g. "
                              "rho_car=0.1,k_f=0.2,C_N=0.3")
+    parser.add_argument("--meet-limits", action="store_true",
+                        help="LQG: weigh the force more where a speed would break the force RMS limit or the "
+                             "saturation (default: check and report the limits)")
     parser.add_argument("--save-controller", metavar="FILE.mat",
                         help="write the controller and the plant per schedule speed to a .mat file")
     parser.add_argument("--json", action="store_true", help="print JSON")
@@ -112,7 +115,8 @@ def _run(args: argparse.Namespace) -> int:
                            stroke_scale=args.stroke_scale, sigma=args.sigma, field=field,
                            check_step=args.check_step, critical_scan_max=args.critical_scan_max,
                            sensor_noise=_pairs(args.sensor_noise, "--sensor-noise"), hardware=hardware,
-                           stroke_limit=args.stroke_limit, uncertainty=_pairs(args.uncertainty, "--uncertainty"))
+                           stroke_limit=args.stroke_limit, uncertainty=_pairs(args.uncertainty, "--uncertainty"),
+                           meet_limits=args.meet_limits)
     data = design.to_dict()
     worst = data["closed_loop"]
     failures = []
