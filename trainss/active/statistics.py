@@ -333,8 +333,11 @@ class SpeedReport:
             if not np.all(ok):
                 worst = int(np.argmax(np.max(values, axis=(1, 2))))
                 speeds = ", ".join(f"{U:g}" for U in self.speeds_mps[~ok])
+                largest = float(np.max(values[worst]))
+                text = (f"{largest:.4g} {unit}" if math.isfinite(largest)
+                        else "unbounded: the loop is unstable")
                 lines.append(f"{what} exceeds its limit {limit:g} {unit} at {speeds} m/s "
-                             f"(worst {np.max(values[worst]):.4g} {unit} at {self.speeds_mps[worst]:g} m/s)")
+                             f"(worst {text} at {self.speeds_mps[worst]:g} m/s)")
         return lines
 
     def to_dict(self) -> dict:

@@ -94,6 +94,18 @@ def _speed(value: float) -> str:
     return f"{value:.1f} m/s" if math.isfinite(value) else "none"
 
 
+def _unproved(design) -> str:
+    """Where the certificate failed: the loop's largest Re(s) on a scan of those intervals."""
+    found = [(design.schedule.abscissa(float(U)), float(U)) for a, b in design.certificate.failed_mps
+             for U in np.linspace(a, b, 41)]
+    worst, at = max(found)
+    where = ", ".join(f"{a:g}-{b:g}" for a, b in design.certificate.failed_mps)
+    if worst >= 0:
+        return (f"the closed loop is unstable at {at:g} m/s, between the check speeds (largest Re(s) "
+                f"{worst:.3g} 1/s; the certificate fails on {where} m/s)")
+    return f"the closed loop's stability between the check speeds could not be proved on {where} m/s"
+
+
 def _db(value: float) -> str:
     return f"{value:.2f} dB" if math.isfinite(value) else "inf"
 
@@ -124,8 +136,7 @@ def _run(args: argparse.Namespace) -> int:
         failures.append(f"the closed loop is unstable at {worst['at_speed_mps']:g} m/s (largest Re(s) "
                         f"{worst['max_real_part_per_s']:.3g} 1/s): the design failed its stability check")
     elif design.certificate is not None and not design.certificate.certified:
-        failures.append("the closed loop's stability between the check speeds could not be proved on "
-                        + ", ".join(f"{a:g}-{b:g}" for a, b in design.certificate.failed_mps) + " m/s")
+        failures.append(_unproved(design))
     failures += design.per_speed.violations()
     if design.robustness is not None and not design.robustness.robustly_stable:
         failures.append("the closed loop is unstable at a corner of the parameter uncertainty")
