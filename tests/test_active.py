@@ -21,8 +21,8 @@ def lqg():
 
 def _closed_loop_by_hand(design, U):
     """x' = A x + B_u u + B_F F, y = C_y x + D_yu u (the sensors), x_k' = A_k x_k + B_k y, u = C_k x_k."""
-    train = speed_model(design.params).plant(U, ("strokes", "supports", "floor"), inputs=("forces", "actuators"),
-                                             actuators=design.actuators)
+    train = plant(speed_model(design.params), ("strokes", "supports", "floor"), U=U,
+                  inputs=("forces", "actuators"), actuators=design.actuators)
     ctrl = design.controller(U)
     assert not np.any(ctrl.D)  # LQG: strictly proper
     rows = [train.output_labels.index(name) for name in ctrl.input_labels]
@@ -246,7 +246,7 @@ def test_the_active_analysis_runs_on_the_base_install_without_slycot(tmp_path):
     """`trainss reproduce` must pass on `pip install -e .` alone: the H-infinity synthesis no longer needs
     slycot (its own Riccati tests), the MIMO disk margins do (mu's bound), and say so."""
     script = ("import sys; sys.modules['slycot'] = None\n"
-              "from trainss.analyses import active_table2\n"
+              "from trainss.harness.analyses import active_table2\n"
               f"rows = active_table2.run({str(tmp_path)!r}, fast=True)\n"
               "print('|'.join(f'{r.quantity}={r.value}' for r in rows if r.quantity.startswith('H-inf')))\n"
               "print(all(r.agreement() != 'fail' for r in rows))\n")

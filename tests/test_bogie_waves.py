@@ -22,8 +22,8 @@ from hypothesis import strategies as st
 
 from test_bogie import as_bogie_train
 
-from trainss import (BogieTrainParameters, TravellingForce, bands, critical_speeds, dispersion, modes, plant,
-                     preset, resonance_sweep, transmission, wave_loci, wavenumbers)
+from trainss import (BogieTrainParameters, TravellingForce, bands, dispersion, modes, plant, preset,
+                     resonance_speeds, resonance_sweep, transmission, wave_loci, wavenumbers)
 from trainss.cli import main
 from trainss.model import assemble, bloch_blocks, coordinate_layout, speed_model
 from trainss.waves import _dispersion_from_blocks
@@ -272,7 +272,7 @@ def test_a_travelling_forces_resonance_is_where_its_line_meets_a_branch():
     """omega_E = 2 pi V_E / lambda_E on a branch at k_E: the force is a free wave there (det D = 0)."""
     params = HS.replace(U=0.0, rho_f=0.0, **UNDAMPED)
     wavelength = 40.0
-    cs = critical_speeds(params, [wavelength])
+    cs = resonance_speeds(params, [wavelength])
     speeds = cs.speeds[0][np.isfinite(cs.speeds[0])]
     assert speeds.size == 7  # one per mode of the cell
     blocks = bloch_blocks(params)
@@ -282,10 +282,10 @@ def test_a_travelling_forces_resonance_is_where_its_line_meets_a_branch():
         assert singular[-1] < 1e-12 * singular[0]
     # a lightly damped 20-car train's steady state peaks next to the body's first critical speed
     light = HS.replace(n_cars=20, c_f=2.0e3, c_b=2.0e3, c_yaw_sec=2.0e4)
-    first = critical_speeds(light, [wavelength]).speeds[0, 0]
+    first = resonance_speeds(light, [wavelength]).speeds[0, 0]
     sweep = resonance_sweep(light, TravellingForce(wavelength=wavelength), np.linspace(15.0, 70.0, 111), car=10)
     assert sweep.peak_speed == pytest.approx(first, rel=0.01)
-    assert sweep.critical_speeds[0] == first
+    assert sweep.resonance_speeds[0] == first
 
 
 def test_the_infinite_trains_divergence_is_where_its_stiffness_loses_definiteness():

@@ -11,11 +11,11 @@ import scipy.integrate
 
 import trainss.buffeting.grids as buffeting_grids
 from trainss import (BuffetingForce, InputError, TooLargeError, TravellingForce, buffeting_forces, buffeting_response,
-                     comfort_quadrature, force_csd, generalized_forces, harmonic_response, preset, response_csd,
-                     simulate_buffeting, steady_state, weighting_gain)
+                     comfort_quadrature, force_csd, generalized_forces, preset, response_csd, simulate_buffeting,
+                     steady_state, weighting_gain)
 from trainss._critical import eigensystem, unstable_count
-from trainss.model import assemble
-from trainss.plant import first_order
+from trainss.model import assemble, first_order
+from trainss.solvers import harmonic_response
 from trainss.solvers import solve_block_tridiagonal, tridiagonal_blocks
 
 TABLE2 = preset("sakuma2008-table2")

@@ -205,6 +205,22 @@ def test_first_onset_of_short_and_long_trains():
     assert abs(sum(energy.values())) < 1e-6 * energy["munk"]
 
 
+def test_decay_is_the_mirror_of_growth_and_marginal_is_neither():
+    from trainss._critical import all_decaying, decaying_mask, unstable_mask
+
+    rng = np.random.default_rng(5)
+    eigs = rng.normal(size=(6, 40)) + 1j * rng.normal(size=(6, 40))
+    eigs[:, :4] = [1e-13, -1e-13, 1e-9j, 0.0]  # within the tolerance of zero, and numerically zero
+    np.testing.assert_array_equal(decaying_mask(eigs), unstable_mask(-eigs.conj()))
+    assert not (decaying_mask(eigs) & unstable_mask(eigs)).any()
+    assert not decaying_mask(eigs)[:, :4].any() and not unstable_mask(eigs)[:, :4].any()
+    # a train in vacuum without damping: nothing grows, nothing decays
+    vacuum = np.linalg.eigvals(first_order(assemble(preset("sakuma2008-table1-vacuum", n_cars=3)))[0])
+    assert not unstable_mask(vacuum).any() and not all_decaying(vacuum)
+    damped = np.linalg.eigvals(first_order(assemble(preset("sakuma2008-table2")))[0])
+    assert all_decaying(damped) and all_decaying(np.stack([damped, damped])).tolist() == [True, True]
+
+
 def test_every_eigenvalue_grows_decays_or_is_marginal_by_the_one_tolerance():
     from trainss._critical import all_decaying, unstable_mask
 
@@ -220,3 +236,22 @@ def test_every_eigenvalue_grows_decays_or_is_marginal_by_the_one_tolerance():
     # stacked spectra give one flag each; no eigenvalue at all is vacuously decaying
     assert all_decaying(np.stack([damped, growing[:3]])).tolist() == [True, True]
     assert all_decaying(np.zeros(0)) is True
+
+
+def test_any_systems_stability_is_judged_pole_by_pole():
+    from trainss._critical import all_decaying, system_all_decaying, system_decaying_mask
+
+    # a closed loop's slow modes beside controller poles at 1e11 1/s: the train's tolerance, relative to
+    # the largest eigenvalue, calls Re s = -1 marginal; pole by pole it decays
+    slow = np.array([-1.0 + 2j, -1.0 - 2j, -0.3])
+    loop = np.concatenate([slow, [-2e11, -1e11 + 1e11j, -1e11 - 1e11j]])
+    assert system_all_decaying(loop) and not all_decaying(loop)
+    # undamped to round-off (either sign), a zero root or growth: not stable, whatever the other poles
+    for bad in (-1e-15 + 2j, 1e-15 + 2j, 0.0, 1e-3):
+        assert not system_all_decaying(np.append(loop, bad)) and not system_all_decaying(np.append(slow, bad))
+    # the tolerance is 1e-12 of each pole's size: just inside and just outside it
+    s = np.array([-0.9e-12 * 5 + 5j, -1.1e-12 * 5 + 5j])
+    assert system_decaying_mask(s).tolist() == [False, True]
+    # on one train's spectrum the two judgements agree
+    damped = np.linalg.eigvals(first_order(assemble(preset("sakuma2008-table2")))[0])
+    assert system_all_decaying(damped) and all_decaying(damped)

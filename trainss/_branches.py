@@ -28,7 +28,8 @@ character) and orders them by frequency.
 
 The supported names (used by `trainss.waves`): `Roots`, `solve_cells`, `cells_at`,
 `follow`, `mode_order`, `lateral_fraction`, `energy_shares`, `pair_modes`, `gather`,
-`reorder`; `companion_roots`, the unit cell's eigenvalues alone.
+`reorder`; `companion_roots`, the unit cell's eigenvalues alone (also the predicted shifts of
+`trainss._critical` and the second route of the Fig. 7 analysis).
 """
 
 from __future__ import annotations

@@ -1,13 +1,18 @@
 """Critical speeds of the finite train: where it loses stability, found fast.
 
-Private module, the supported internal API that `trainss.stability` and
-`trainss.sweep` share (its names carry no underscore; nothing else imports it):
+Private module, the supported internal API that `trainss.stability`,
+`trainss.sweep`, `trainss.norms` and `trainss.active` share (its names carry no
+underscore):
 
-- the one instability tolerance (`unstable_mask`, `unstable_count`,
-  `is_oscillatory`, and its mirror `all_decaying`: asymptotic stability) and the
-  one dense eigen-solve (`eigensystem`), used by `onsets`, `first_onset`,
+- the one instability tolerance of the train's spectra (`unstable_mask`,
+  `unstable_count`; their mirror `decaying_mask`, `all_decaying`: asymptotic
+  stability; `marginal_mask` and `stability_verdict` in words; `is_oscillatory`,
+  flutter versus divergence) and the one dense
+  eigen-solve (`eigensystem`), used by `onsets`, `first_onset`,
   `stability_map`, the loci and the continuation, and by the buffeting
-  response and `lti_response`;
+  response; the stability of any LTI system (`system_decaying_mask`,
+  `system_all_decaying`: a closed loop, a user's system, whose spectrum may
+  span eleven decades), used by `norms`, `lti_response` and `active`;
 - `Pencil`, the quadratic eigenvalue problem P(s, U) = s^2 M + s C(U) + K(U)
   of a speed model in mass-normalised coordinates, dense or banded;
 - Newton's method on the crossing conditions (`refine_flutter`,
@@ -35,9 +40,10 @@ import scipy.linalg
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from ._branches import companion_roots
+from ._threads import blas_threads_for, one_blas_thread
 from .errors import InputError
 from .model import SpeedModel, bloch_blocks, speed_model
-from ._threads import blas_threads_for, one_blas_thread
 from .parameters import BogieTrainParameters
 from .solvers import eigenvalues_near
 
@@ -76,11 +82,17 @@ def unstable_count(eigs: np.ndarray) -> np.ndarray | int:
     return int(counts) if np.ndim(counts) == 0 else counts
 
 
-def decaying_mask(eigs: np.ndarray) -> np.ndarray:
-    """True for the eigenvalues (last axis: one spectrum) that decay: Re s < -INSTABILITY_RTOL scale
-    and |s| > ZERO_RTOL scale, the mirror of `unstable_mask`."""
+def decaying_mask(eigs: np.ndarray, scale: float | np.ndarray | None = None) -> np.ndarray:
+    """True for the eigenvalues (last axis: one spectrum) that decay, by the one tolerance.
+
+    Re s < -INSTABILITY_RTOL * scale and |s| > ZERO_RTOL * scale: the mirror of
+    `unstable_mask`; an eigenvalue that neither grows nor decays is marginal
+    (within the tolerance of the imaginary axis, or numerically zero).
+    """
     eigs = np.asarray(eigs)
-    scale = spectral_scale(eigs)[..., None]
+    if scale is None:
+        scale = spectral_scale(eigs)
+    scale = np.asarray(scale)[..., None] if np.ndim(scale) else scale
     return (eigs.real < -INSTABILITY_RTOL * scale) & (np.abs(eigs) > ZERO_RTOL * scale)
 
 
@@ -114,12 +126,49 @@ def stability_verdict(eigs: np.ndarray) -> str:
 def all_decaying(eigs: np.ndarray) -> np.ndarray | bool:
     """True when every eigenvalue of a spectrum (last axis; one flag per stacked spectrum) decays.
 
-    Re s < -INSTABILITY_RTOL scale and |s| > ZERO_RTOL scale, the mirror of `unstable_mask`:
-    asymptotic stability by the one tolerance, what a stationary response needs. An eigenvalue
-    within the tolerance of the imaginary axis, or numerically zero, neither grows nor decays.
+    Asymptotic stability of the train by the one tolerance (`decaying_mask`), what its
+    stationary response needs: a marginal eigenvalue is not enough.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from trainss._critical import all_decaying, unstable_count
+    >>> undamped = np.array([-1.0, 2j, -2j])  # a mode without damping: not growing, not decaying
+    >>> bool(all_decaying(undamped)), unstable_count(undamped)
+    (False, 0)
     """
     flags = np.all(decaying_mask(eigs), axis=-1)
-    return bool(flags) if flags.ndim == 0 else flags
+    return bool(flags) if np.ndim(flags) == 0 else flags
+
+
+#: An eigenvalue s (1/s) of any LTI system decays when Re s < -SYSTEM_RTOL max(1 1/s, |s|): a damping
+#: ratio above 1e-12 (or, for |s| < 1 1/s, a decay rate above 1e-12 1/s). The train's tolerance is
+#: relative to its largest eigenvalue, which suits one train's spectrum (a few decades wide) but not a
+#: closed loop's, whose controller poles reach 1e11 1/s: relative to those, Re s = -1 would be marginal.
+#: Per eigenvalue, an undamped mode's round-off (about 1e-16 of the matrix's norm) stays below it.
+SYSTEM_RTOL = 1e-12
+
+
+def system_decaying_mask(eigs: np.ndarray) -> np.ndarray:
+    """True for the eigenvalues of any LTI system that decay (`SYSTEM_RTOL`, eigenvalue by eigenvalue)."""
+    eigs = np.asarray(eigs)
+    return eigs.real < -SYSTEM_RTOL * np.maximum(1.0, np.abs(eigs))
+
+
+def system_all_decaying(eigs: np.ndarray) -> bool:
+    """Whether every eigenvalue of a system decays: a stationary response (RMS, H2 norm) exists.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from trainss._critical import all_decaying, system_all_decaying
+    >>> loop = np.array([-1.0, -2e11, -1e11 + 1e11j, -1e11 - 1e11j])  # slow and fast poles of a closed loop
+    >>> system_all_decaying(loop), bool(all_decaying(loop))  # relative to 1e11 1/s, -1 is marginal
+    (True, False)
+    >>> system_all_decaying(np.array([-1.0, -1e-15 + 2j, -1e-15 - 2j]))  # undamped, to round-off
+    False
+    """
+    return bool(np.all(system_decaying_mask(eigs)))
 
 
 def is_oscillatory(eigenvalue: complex, scale: float) -> bool:
@@ -1175,14 +1224,7 @@ _BLOCH_K = np.linspace(0.0, math.pi, 61)
 def _bloch_eigenvalues(params, without, U: float) -> np.ndarray:
     """Eigenvalues s of the infinite train's unit cell, s^2 M + s C(k) + K(k), over k in [0, pi]."""
     blocks = bloch_blocks(params.replace(U=U), without=without)
-    C, K = blocks.damping(_BLOCH_K), blocks.stiffness(_BLOCH_K)
-    inverse = np.linalg.inv(blocks.M)
-    d = blocks.size
-    companion = np.zeros((_BLOCH_K.size, 2 * d, 2 * d), dtype=complex)
-    companion[:, :d, d:] = np.eye(d)
-    companion[:, d:, :d] = -inverse @ K
-    companion[:, d:, d:] = -inverse @ C
-    return np.linalg.eigvals(companion).ravel()
+    return (1j * companion_roots(blocks.M, blocks.damping(_BLOCH_K), blocks.stiffness(_BLOCH_K))).ravel()
 
 
 def _predicted_shifts(params, without, short: SpeedModel, U: float) -> tuple[list[complex], float]:

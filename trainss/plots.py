@@ -22,6 +22,8 @@ required; it returns the same kind of object.
 """
 
 from ._checks import car_index, one_of, positive_int, real_points
+from ._validity import CLEARANCE, OUTSIDE
+from .comfort import EN12299_COMFORT_SCALE, SPERLING_COMFORT_SCALE, weighting_gain
 
 from .errors import InputError, InputTypeError
 
@@ -52,15 +54,6 @@ def _panels(ax, rows: int, *, figsize: tuple[float, float], **subplots):
     return grid, np.array([[len(a.lines)] for a in grid[:, 0]])
 
 
-def _old_spelling(ax, name: str, value):
-    """``ax`` from trainss 0.1.0's ``fig=`` (a figure holding the panels) or ``axes=`` keyword."""
-    if value is None:
-        return ax
-    if ax is not None:
-        raise InputTypeError(f"give ax= or its old spelling {name}=, not both")
-    return value.axes if name == "fig" else value
-
-
 def _control_plot(grid, before):
     """The `control.ControlPlot` of what was drawn on ``grid`` since ``before`` (from `_panels`)."""
     import control
@@ -75,7 +68,7 @@ def _control_plot(grid, before):
 
 
 # ---- waves (trainss.waves) ------------------------------------------------------------------
-def plot_dispersion(disp, *, abscissa: str = "k", ax=None, fig=None):
+def plot_dispersion(disp, *, abscissa: str = "k", ax=None):
     """Plot f, c_ph and c_gp of a `trainss.waves.Dispersion`.
 
     Parameters
@@ -86,8 +79,6 @@ def plot_dispersion(disp, *, abscissa: str = "k", ax=None, fig=None):
         Phase change per car (rad) or wavelength 2 pi l_car/|k| (m, log axis).
     ax : array of 3 matplotlib.axes.Axes, optional
         The panels of f, c_ph and c_gp, top to bottom (default: a new figure).
-    fig : optional
-        Old spelling (trainss 0.1.0) of ``ax``: a figure whose Axes are the panels.
 
     Returns
     -------
@@ -108,7 +99,6 @@ def plot_dispersion(disp, *, abscissa: str = "k", ax=None, fig=None):
     import numpy as np
 
     one_of("abscissa", abscissa, ("k", "wavelength"))
-    ax = _old_spelling(ax, "fig", fig)
     grid, before = _panels(ax, 3, figsize=(6.4, 7.8), sharex=True)
     ax_f, ax_ph, ax_gp = grid[:, 0]
     order = np.argsort(disp.k)
@@ -132,7 +122,7 @@ def plot_dispersion(disp, *, abscissa: str = "k", ax=None, fig=None):
     return _control_plot(grid, before)
 
 
-def plot_wave_loci(loci, *, dimensionless: bool = True, ax=None, fig=None):
+def plot_wave_loci(loci, *, dimensionless: bool = True, ax=None):
     """Plot Re and Im of omega versus speed (`waves.WaveLoci`).
 
     Parameters
@@ -144,8 +134,6 @@ def plot_wave_loci(loci, *, dimensionless: bool = True, ax=None, fig=None):
     ax : array of 2 matplotlib.axes.Axes, optional
         The panels of Re omega and Im omega, top to bottom (default: a new
         figure).
-    fig : optional
-        Old spelling (trainss 0.1.0) of ``ax``: a figure whose Axes are the panels.
 
     Returns
     -------
@@ -162,7 +150,6 @@ def plot_wave_loci(loci, *, dimensionless: bool = True, ax=None, fig=None):
     >>> cplt.axes[1, 0].get_xlabel()
     'U [m/s]'
     """
-    ax = _old_spelling(ax, "fig", fig)
     grid, before = _panels(ax, 2, figsize=(6.4, 5.4), sharex=True)
     ax_re, ax_im = grid[:, 0]
     x = loci.u if dimensionless else loci.speeds
@@ -188,7 +175,7 @@ def plot_wave_loci(loci, *, dimensionless: bool = True, ax=None, fig=None):
     return _control_plot(grid, before)
 
 
-def plot_transmission(trans, *, ax=None, fig=None, floor_db: float = 120.0):
+def plot_transmission(trans, *, ax=None, floor_db: float = 120.0):
     """Bode-style plot of a `Transmission` (y_N over Fy[1]).
 
     Parameters
@@ -197,8 +184,6 @@ def plot_transmission(trans, *, ax=None, fig=None, floor_db: float = 120.0):
         The response.
     ax : array of 2 matplotlib.axes.Axes, optional
         The gain and phase panels, top to bottom (default: a new figure).
-    fig : optional
-        Old spelling (trainss 0.1.0) of ``ax``: a figure whose Axes are the panels.
     floor_db : float
         The gain axis shows ``floor_db`` (dB) below the largest gain; deeper
         stop bands are clipped at the axis (they go on falling, by hundreds of
@@ -223,7 +208,6 @@ def plot_transmission(trans, *, ax=None, fig=None, floor_db: float = 120.0):
 
     if not (isinstance(floor_db, (int, float)) and np.isfinite(floor_db) and floor_db > 0):
         raise InputError(f"floor_db = {floor_db!r} is out of range; allowed range (0, inf) dB")
-    ax = _old_spelling(ax, "fig", fig)
     grid, before = _panels(ax, 2, figsize=(6.4, 5.4), sharex=True)
     ax_mag, ax_phase = grid[:, 0]
     with np.errstate(divide="ignore"):
@@ -355,18 +339,19 @@ def plot_damper_locus(data, ax=None, **kwargs):
     return control.pole_zero_plot(data, ax=grid[0, 0], **kwargs)
 
 
-def plot_damper_bode(before, after, car: int = 1, omega=None, *, ax=None):
-    """Bode plot of y[car]/Fy[car] before and after a design.
+def plot_damper_bode(before, after, omega=None, *, ax=None):
+    """Bode plot of one channel before and after a design.
 
     Parameters
     ----------
-    before, after : TrainParameters
-        The trains to compare (e.g. the baseline and ``design.params``).
-    car : int
-        The car (1..N) whose lateral force drives its own lateral
-        displacement.
+    before, after : control.LTI or control.FrequencyResponseData
+        The channel of the two trains to compare, a force to a displacement
+        (the magnitude axis reads m/N), e.g.
+        ``trainss.plant(params)["y[3]", "Fy[3]"]`` for the baseline and for
+        ``design.params``; the title names the first one's output and input.
     omega : array_like, optional
-        Angular frequencies, rad/s (default 400 points from 0.5 to 30 rad/s).
+        Angular frequencies, rad/s, for systems (default 400 points from 0.5
+        to 30 rad/s); frequency responses are drawn at their own.
     ax : array of 2 matplotlib.axes.Axes, optional
         The magnitude and phase panels, top to bottom (default: a new figure).
 
@@ -374,35 +359,43 @@ def plot_damper_bode(before, after, car: int = 1, omega=None, *, ax=None):
     -------
     control.ControlPlot
         From `control.bode_plot`: ``axes`` (2, 1), ``lines[0, 0]`` the two
-        magnitude curves (m/N).
+        magnitude curves.
 
     Examples
     --------
     >>> import matplotlib
     >>> matplotlib.use("Agg")
-    >>> from trainss import preset
+    >>> from trainss import plant, preset
     >>> from trainss.plots import plot_damper_bode
     >>> p = preset("sakuma2008-table2", n_cars=2)
-    >>> cplt = plot_damper_bode(p, p.replace(c_eta=5e4), car=2)
-    >>> cplt.axes.shape, len(cplt.lines[0, 0])
-    ((2, 1), 2)
+    >>> cplt = plot_damper_bode(plant(p)["y[2]", "Fy[2]"], plant(p.replace(c_eta=5e4))["y[2]", "Fy[2]"])
+    >>> cplt.axes.shape, len(cplt.lines[0, 0]), cplt.axes[0, 0].get_title()
+    ((2, 1), 2, 'y[2] / Fy[2] before and after')
     """
     import control
     import numpy as np
 
-    from .plant import plant
-
-    car = car_index("car", car, before.n_cars)
+    systems = (before, after)
+    for name, system in zip(("before", "after"), systems):
+        if not isinstance(system, control.LTI):
+            raise InputTypeError(f"{name} = {system!r} is not a control.LTI system or "
+                                 "control.FrequencyResponseData")
+        if system.ninputs != 1 or system.noutputs != 1:
+            raise InputError(f"{name} has {system.ninputs} input(s) and {system.noutputs} output(s); "
+                             "give one channel, e.g. plant(params)['y[3]', 'Fy[3]']")
+    given = [isinstance(system, control.FrequencyResponseData) for system in systems]
+    if any(given) and omega is not None:
+        raise InputError("omega is for systems; frequency responses are drawn at their own frequencies")
     omega = (np.logspace(np.log10(0.5), np.log10(30.0), 400) if omega is None
              else real_points("omega", omega, low=0.0, low_open=True, unit="rad/s"))
-    channel = (f"y[{car}]", f"Fy[{car}]")
-    responses = [control.frequency_response(plant(p, name=name)[channel], omega)
-                 for p, name in ((before, "before"), (after, "after"))]
+    responses = [system if is_response else control.frequency_response(system, omega)
+                 for system, is_response in zip(systems, given)]
     grid, _ = _panels(ax, 2, figsize=(6.4, 4.8), sharex=True, layout="constrained")
     cplt = control.bode_plot(responses, ax=grid, label=["before", "after"])
+    channel = f"{before.output_labels[0]} / {before.input_labels[0]}"
     # on given axes python-control sets no figure title: the plot's title goes on its top panel
-    grid[0, 0].set_title(f"y[{car}] / Fy[{car}] before and after", fontsize="medium")
-    grid[0, 0].set_ylabel(f"|y[{car}] / Fy[{car}]| [m/N]")
+    grid[0, 0].set_title(f"{channel} before and after", fontsize="medium")
+    grid[0, 0].set_ylabel(f"|{channel}| [m/N]")
     return cplt
 
 
@@ -420,7 +413,7 @@ def _shade_stable(ax, x, stable) -> None:
         ax.axvspan(x[start], x[stop - 1], color="C2", alpha=0.12, lw=0, zorder=0)
 
 
-def plot_eigen_loci(loci, *, ax=None, fig=None):
+def plot_eigen_loci(loci, *, ax=None):
     """Re(s) and Im(s) of eigenvalue loci, stable regions shaded.
 
     Parameters
@@ -429,8 +422,6 @@ def plot_eigen_loci(loci, *, ax=None, fig=None):
         The tracked eigenvalues; one colour per tracked mode.
     ax : array of 2 matplotlib.axes.Axes, optional
         The panels of Re(s) and Im(s), top to bottom (default: a new figure).
-    fig : optional
-        Old spelling (trainss 0.1.0) of ``ax``: a figure whose Axes are the panels.
 
     Returns
     -------
@@ -447,7 +438,6 @@ def plot_eigen_loci(loci, *, ax=None, fig=None):
     >>> cplt.axes[1, 0].get_xlabel()
     'U [m/s]'
     """
-    ax = _old_spelling(ax, "fig", fig)
     grid, before = _panels(ax, 2, figsize=(6.4, 5.4), sharex=True)
     ax_re, ax_im = grid[:, 0]
     x = loci.values
@@ -684,7 +674,7 @@ def plot_force_amplitudes(amps, ax=None, reference_wavelength: float = 30.0):
     return _control_plot(grid, before)
 
 
-def plot_mode_shapes(shapes, ax=None, axes=None):
+def plot_mode_shapes(shapes, ax=None):
     """Cars as line segments at snapshots of a period (Figs. 11d, 14).
 
     Parameters
@@ -693,8 +683,6 @@ def plot_mode_shapes(shapes, ax=None, axes=None):
         The snapshots; one panel each, the cars' lateral positions in mm.
     ax : array of matplotlib.axes.Axes, optional
         One Axes per snapshot, top to bottom (default: a new figure).
-    axes : optional
-        Old spelling (trainss 0.1.0) of ``ax``: the Axes.
 
     Returns
     -------
@@ -717,7 +705,6 @@ def plot_mode_shapes(shapes, ax=None, axes=None):
 
     lines = shapes.body_lines()
     n = lines.shape[0]
-    ax = _old_spelling(ax, "axes", axes)
     grid, before = _panels(ax, n, figsize=(6.4, 0.6 + 1.1 * n), sharex=True, sharey=True)
     scale = np.abs(lines[..., 1]).max() or 1.0
     for panel, frame, fraction in zip(grid[:, 0], lines, shapes.fractions):
@@ -734,7 +721,7 @@ def plot_mode_shapes(shapes, ax=None, axes=None):
     return _control_plot(grid, before)
 
 
-def plot_steady_state(ss, ax=None, axes=None):
+def plot_steady_state(ss, ax=None):
     """Per-car amplitude and phase (one speed) or |y| versus V_E.
 
     Parameters
@@ -745,8 +732,6 @@ def plot_steady_state(ss, ax=None, axes=None):
         force speed.
     ax : array of 2 matplotlib.axes.Axes, optional
         The two panels, top to bottom (default: a new figure).
-    axes : optional
-        Old spelling (trainss 0.1.0) of ``ax``: the Axes.
 
     Returns
     -------
@@ -764,7 +749,6 @@ def plot_steady_state(ss, ax=None, axes=None):
     """
     import numpy as np
 
-    ax = _old_spelling(ax, "axes", axes)
     grid, before = _panels(ax, 2, figsize=(6.4, 5.0))
     top, bottom = grid[:, 0]
     cars = np.arange(1, ss.n_cars + 1)
@@ -790,13 +774,15 @@ def plot_steady_state(ss, ax=None, axes=None):
     return _control_plot(grid, before)
 
 
-def plot_critical_speeds(cs, ax=None):
-    """Critical speed of each free-wave branch versus wavelength.
+def plot_resonance_speeds(cs, ax=None):
+    """Resonance speed of each free-wave branch versus wavelength.
+
+    ``plot_critical_speeds`` is an alias (the paper's name).
 
     Parameters
     ----------
-    cs : trainss.response.CriticalSpeeds
-        The critical force speeds (m/s) of every branch.
+    cs : trainss.response.ResonanceSpeeds
+        The resonance force speeds (m/s) of every branch.
     ax : matplotlib.axes.Axes, optional
         Axes to draw into (default: a new figure).
 
@@ -809,8 +795,8 @@ def plot_critical_speeds(cs, ax=None):
     --------
     >>> import matplotlib
     >>> matplotlib.use("Agg")
-    >>> from trainss import critical_speeds, preset
-    >>> cplt = critical_speeds(preset("sakuma2008-table3"), [30.0, 50.0, 100.0]).plot()
+    >>> from trainss import preset, resonance_speeds
+    >>> cplt = resonance_speeds(preset("sakuma2008-table3"), [30.0, 50.0, 100.0]).plot()
     >>> len(cplt.lines[0, 0]) >= 2
     True
     """
@@ -819,10 +805,14 @@ def plot_critical_speeds(cs, ax=None):
     for b in range(cs.speeds.shape[1]):
         ax.plot(cs.wavelengths, cs.speeds[:, b], ".-", ms=3, label=f"branch {b + 1}")
     ax.set_xlabel(r"wavelength $\lambda_E$ [m]")
-    ax.set_ylabel("critical speed $V_E$ [m/s]")
+    ax.set_ylabel("resonance speed $V_E$ [m/s]")
     ax.grid(True, alpha=0.3)
     ax.legend()
     return _control_plot(grid, before)
+
+
+plot_critical_speeds = plot_resonance_speeds
+"""Alias of `plot_resonance_speeds`."""
 
 
 def mark_clearance(ax, clearance_m: float, scale: float = 1.0, *, both_sides: bool = False):
@@ -869,7 +859,7 @@ def mark_clearance(ax, clearance_m: float, scale: float = 1.0, *, both_sides: bo
         top = max(high, 1.05 * level)
         ax.axhline(level, color="C3", lw=0.9, ls="--")
         ax.axhspan(level, top, color="C3", alpha=0.08, lw=0,
-                   label="beyond the tunnel clearance R* - a: outside the linear model")
+                   label=f"beyond {CLEARANCE}: {OUTSIDE}")
         if both_sides:
             ax.axhline(-level, color="C3", lw=0.9, ls="--")
             ax.axhspan(min(low, -1.05 * level), -level, color="C3", alpha=0.08, lw=0)
@@ -879,13 +869,13 @@ def mark_clearance(ax, clearance_m: float, scale: float = 1.0, *, both_sides: bo
 
 
 def plot_resonance_sweep(sweep, ax=None):
-    """Steady-state |y| of one car versus V_E, critical speeds marked.
+    """Steady-state |y| of one car versus V_E, resonances marked.
 
     Parameters
     ----------
     sweep : trainss.response.ResonanceSweep
         The sweep: steady amplitude (m) versus force speed (m/s), the
-        transient maxima where simulated, and the free-wave critical speeds;
+        transient maxima where simulated, and the free-wave resonance speeds;
         the region beyond the tunnel clearance is shaded when the sweep
         reaches it.
     ax : matplotlib.axes.Axes, optional
@@ -912,8 +902,8 @@ def plot_resonance_sweep(sweep, ax=None):
     if sweep.transient_speeds.size:
         ax.semilogy(sweep.transient_speeds, sweep.transient_maximum, "C1.-", ms=3,
                     label=f"max over the simulated window, car {sweep.car}")
-    for i, v in enumerate(sweep.critical_speeds):
-        ax.axvline(v, color="C3", ls=":", lw=1, label="free-wave critical speed" if i == 0 else None)
+    for i, v in enumerate(sweep.resonance_speeds):
+        ax.axvline(v, color="C3", ls=":", lw=1, label="free-wave resonance speed" if i == 0 else None)
     if sweep.warning:
         mark_clearance(ax, sweep.clearance_m)
     ax.set_xlabel("force speed $V_E$ [m/s]")
@@ -925,7 +915,7 @@ def plot_resonance_sweep(sweep, ax=None):
 
 
 def plot_travelling_response(resp, signals=("y", "alpha"), time_scale: float | None = None,
-                             window=None, ax=None, axes=None):
+                             window=None, ax=None):
     """Time histories of y[j] and/or alpha[j] of every car.
 
     Parameters
@@ -942,8 +932,6 @@ def plot_travelling_response(resp, signals=("y", "alpha"), time_scale: float | N
         (start, stop) of the abscissa, in the drawn time unit (s, or tau).
     ax : array of matplotlib.axes.Axes, optional
         One Axes per signal group (default: a new figure).
-    axes : optional
-        Old spelling (trainss 0.1.0) of ``ax``: the Axes.
 
     Returns
     -------
@@ -966,7 +954,6 @@ def plot_travelling_response(resp, signals=("y", "alpha"), time_scale: float | N
 
     for name in signals:
         one_of("signals", name, ("y", "alpha"))
-    ax = _old_spelling(ax, "axes", axes)
     grid, before = _panels(ax, len(signals), figsize=(6.4, 0.6 + 2.4 * len(signals)), sharex=True)
     t = resp.time * (time_scale if time_scale else 1.0)
     labels = list(resp.output_labels)
@@ -984,7 +971,7 @@ def plot_travelling_response(resp, signals=("y", "alpha"), time_scale: float | N
     return _control_plot(grid, before)
 
 
-__all__ += ["plot_force_amplitudes", "plot_mode_shapes", "plot_steady_state", "plot_critical_speeds",
+__all__ += ["plot_force_amplitudes", "plot_mode_shapes", "plot_steady_state", "plot_resonance_speeds",
             "plot_resonance_sweep", "plot_travelling_response", "mark_clearance"]
 
 
@@ -1008,8 +995,6 @@ def _comfort_bands(ax, quantity: str) -> None:
     """Shade the comfort scale's classes of the quantity (EN 12299 for a_YP95 and N_MV, Sperling for Wz)
     behind the lines, labelled at the right edge, without moving the axis limits."""
     import matplotlib.transforms
-
-    from .comfort import EN12299_COMFORT_SCALE, SPERLING_COMFORT_SCALE
 
     scale = {"n_mv": (EN12299_COMFORT_SCALE, 1.0), "a_yp95": (EN12299_COMFORT_SCALE, 1 / 6),
              "wz": (SPERLING_COMFORT_SCALE, 1.0)}.get(quantity)
@@ -1121,8 +1106,6 @@ def plot_buffeting_response(resp, kind: str = "cars", *, ax=None, position: str 
         if bands:
             _comfort_bands(ax, quantity)
     else:
-        from .comfort import weighting_gain
-
         f = resp.psd_f_hz[i]
         kept = np.isfinite(f)
         peak = 0.0
@@ -1309,3 +1292,137 @@ def plot_active_robustness(design, U: float | None = None, *, ax=None):
 
 
 __all__ += ["plot_active_robustness"]
+
+
+_RIDE_QUANTITIES = {"a_wd": ("a_wd_rms_mps2", "$W_d$-weighted RMS floor acceleration [m/s$^2$]", True),
+                    "a_yp95": ("a_yp95_mps2", "EN 12299 $a_{YP95}$ [m/s$^2$]", True),
+                    "n_mv": ("n_mv_lateral", "lateral part of N$_{MV}$, 6 $a_{YP95}$", True),
+                    "wz": ("wz", "Sperling's Wz (lateral)", True),
+                    "accel": ("accel_rms_mps2", "RMS floor acceleration [m/s$^2$]", True),
+                    "y": ("y_rms_m", "RMS lateral displacement y [m]", False),
+                    "roll": ("roll_rms_rad", "RMS roll [rad]", False),
+                    "stroke": ("stroke_rms_m", "RMS secondary stroke, larger end [m]", False)}
+
+
+def plot_ride_response(resp, kind: str = "cars", *, ax=None, quantity: str = "a_wd", car=None,
+                       position: str | None = None, speed_index: int | None = None):
+    """Each source's and the combined random response, drawn.
+
+    Parameters
+    ----------
+    resp : trainss.ride.RideResponse
+        The response.
+    kind : {"cars", "speeds", "psd"}
+        ``"cars"``: ``quantity`` versus car number at one speed;
+        ``"speeds"``: versus train speed (m/s) for one car; ``"psd"``: the
+        floor acceleration PSD ((m/s^2)^2/Hz) versus frequency (Hz) of one
+        car at one speed. One line for the combined response, then one per
+        source, labelled with the sources' names.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw into (default: a new figure).
+    quantity : {"a_wd", "a_yp95", "n_mv", "wz", "accel", "y", "roll", "stroke"}
+        What ``"cars"`` and ``"speeds"`` draw (floor quantities at the floor
+        point ``position``; the stroke at the car end with the larger one).
+    car : int, optional
+        The car (1..N) of ``"speeds"`` and ``"psd"`` (default the car with
+        the largest combined W_d RMS at any speed).
+    position : str, optional
+        One of ``resp.positions`` (default: each car's floor point with the
+        largest combined W_d RMS, at each speed).
+    speed_index : int, optional
+        Index (0-based) into ``resp.speeds_mps`` for ``"cars"`` and
+        ``"psd"`` (default the last).
+
+    Returns
+    -------
+    control.ControlPlot
+        ``lines[0, 0]``: the combined line, then one per source.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> from trainss import BuffetingForce, TrackIrregularity, preset, ride_response
+    >>> from trainss.plots import plot_ride_response
+    >>> r = ride_response(preset("hs-bogie", n_cars=2), [BuffetingForce(), TrackIrregularity()])
+    >>> [line.get_label() for line in plot_ride_response(r, "speeds").lines[0, 0]][1:]
+    ['buffeting (frozen, C_E = 0.06)', 'track: German low disturbance (ORE B176)']
+    """
+    import matplotlib.ticker
+    import numpy as np
+
+    one_of("kind", kind, ("cars", "speeds", "psd"))
+    one_of("quantity", quantity, tuple(_RIDE_QUANTITIES))
+    attribute, ylabel, at_floor = _RIDE_QUANTITIES[quantity]
+    if quantity == "roll" and resp.combined.roll_rms_rad is None:
+        raise InputError("quantity = 'roll': these cars do not roll (the paper's car, or roll=False)")
+    if quantity in ("a_yp95", "n_mv") and resp.combined.a_yp95_mps2 is None:
+        raise InputError(f"quantity = {quantity!r}: this result holds no a_YP95; call ride_response(..., en12299=True)")
+    n, last = resp.n_cars, len(resp.speeds_mps) - 1
+    i = last if speed_index is None else positive_int("speed_index", speed_index, minimum=0, maximum=last)
+    worst = resp.combined.worst_position()                                   # (n_speeds, N)
+    if position is not None:
+        worst = np.full_like(worst, resp.positions.index(one_of("position", position, resp.positions)))
+    if car is None:
+        peaks = np.nanmax(np.where(np.isfinite(resp.combined.a_wd_rms_mps2), resp.combined.a_wd_rms_mps2, -np.inf),
+                          axis=(0, 2))
+        car = int(np.argmax(peaks)) + 1
+    else:
+        car = car_index("car", car, n)
+    names = ("combined",) + tuple(resp.sources)
+    labels = ("combined",) + tuple(resp.source_labels)
+
+    def values(stats, speeds, cars):
+        data = getattr(stats, attribute)[np.ix_(speeds, cars)] if not at_floor else None
+        if at_floor:
+            table = getattr(stats, attribute)
+            point = worst[np.ix_(speeds, cars)]
+            data = np.take_along_axis(table[np.ix_(speeds, cars)], np.maximum(point, 0)[..., None], axis=-1)[..., 0]
+            data = np.where(point >= 0, data, np.nan)
+        elif quantity == "stroke":
+            data = data.max(axis=-1)
+        return data
+
+    if kind == "psd" and resp.psd_f_hz is None:
+        raise InputError("this result holds no PSDs; call ride_response(..., keep_psd=True)")
+    grid, before = _panels(ax, 1, figsize=(6.4, 4.0), layout="constrained")
+    ax = grid[0, 0]
+    styles = [dict(color="k", lw=2.0)] + [dict(lw=1.2, ls="--") for _ in resp.sources]
+    for name, label, style in zip(names, labels, styles):
+        stats = resp.statistics(name)
+        if kind == "cars":
+            ax.plot(np.arange(1, n + 1), values(stats, [i], range(n))[0], marker="o", label=label, **style)
+        elif kind == "speeds":
+            ax.plot(resp.speeds_mps, values(stats, range(last + 1), [car - 1])[:, 0], marker=".", label=label,
+                    **style)
+        else:
+            f = resp.psd_f_hz[i]
+            kept = np.isfinite(f)
+            p = max(int(worst[i, car - 1]), 0)
+            ax.loglog(f[kept], stats.psd_accel[i, car - 1, p, kept], label=label, **style)
+    where = "worst floor point" if position is None else position
+    if kind == "psd":
+        # the log-normal band's tails fall below any useful scale: show eight decades under the peak
+        peak = max((np.nanmax(line.get_ydata()) for line in ax.lines[before[0, 0]:]), default=1.0)
+        ax.set_ylim(peak * 1e-8, peak * 3)
+    if kind == "cars":
+        ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
+        ax.set_xlabel("car")
+        ax.set_ylabel(ylabel)
+        ax.set_title(f"U = {resp.speeds_mps[i]:.4g} m/s ({3.6 * resp.speeds_mps[i]:.4g} km/h)"
+                     + (f", {where}" if at_floor else ""))
+    elif kind == "speeds":
+        ax.set_xlabel("train speed U [m/s]")
+        ax.set_ylabel(ylabel)
+        ax.set_title(f"car {car}" + (f", {where}" if at_floor else ""))
+    else:
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel("floor acceleration PSD [(m/s$^2$)$^2$/Hz]")
+        ax.set_title(f"car {car}, {resp.positions[max(int(worst[i, car - 1]), 0)]} floor point, "
+                     f"U = {resp.speeds_mps[i]:.4g} m/s")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize="small")
+    return _control_plot(grid, before)
+
+
+__all__ += ["plot_ride_response"]

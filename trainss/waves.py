@@ -56,6 +56,7 @@ from ._checks import real_points, speed_scan
 from .errors import InputError
 from .model import BlochBlocks, bloch_blocks
 from .parameters import TrainParameters
+from .plots import plot_dispersion, plot_wave_loci
 
 __all__ = ["Dispersion", "dispersion", "Band", "Bands", "bands", "Wavenumbers", "wavenumbers",
            "WaveOnset", "WaveLoci", "wave_loci"]
@@ -258,8 +259,6 @@ class Dispersion:
         >>> dispersion(preset("sakuma2008-table1-vacuum"), [0.5, 1.0]).plot().axes.shape
         (3, 1)
         """
-        from .plots import plot_dispersion
-
         return plot_dispersion(self, **kwargs)
 
 
@@ -867,6 +866,12 @@ def wavenumbers(params: TrainParameters, omega: ArrayLike, *, without: Iterable[
 class WaveOnset:
     """A loss of stability of the waves at one k as the speed rises.
 
+    The onset of the *infinite* train at the wavenumber k of its
+    `WaveLoci`, a distinct concept from the finite train's `trainss.Onset`
+    (a mode of N cars, with its shape and energy budget): the fields they
+    share (``type``, ``U_mps``, ``f_hz``) mean the same, ``u`` adds the
+    dimensionless speed and the sign of ``f_hz`` the direction of travel.
+
     Attributes
     ----------
     type : str
@@ -1020,8 +1025,6 @@ class WaveLoci:
         >>> wave_loci(preset("sakuma2008-table1-air"), 1.0, [0.0, 10.0]).plot().axes.shape
         (2, 1)
         """
-        from .plots import plot_wave_loci
-
         return plot_wave_loci(self, **kwargs)
 
 
@@ -1112,16 +1115,3 @@ def wave_loci(params: TrainParameters, k: float, speeds: ArrayLike, *, k0: float
     return WaveLoci(k=k, speeds=speeds, omega=roots.omega, onsets=onsets, k0=groups.k0,
                     velocity_scale=groups.velocity_scale, time_scale=groups.time_scale, mode=mode, kind=kind)
 
-
-_MOVED_TO_RESPONSE = ("Transmission", "transmission")
-
-
-def __getattr__(name: str):
-    # `Transmission` and `transmission` are frequency responses of the finite train and live in
-    # trainss.response; trainss.waves.transmission stays importable (response imports waves, so
-    # waves cannot import response at module level)
-    if name in _MOVED_TO_RESPONSE:
-        from . import response
-
-        return getattr(response, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -25,6 +25,7 @@ from ..comfort import weighting_gain
 from ..errors import InputError
 from ..forcing import TravellingForce
 from ..parameters import TrainParameters
+from ..plots import plot_damper_design
 from ..response import simulate
 from ._solve import fine_speeds, refined, solve, starting_points
 from .problem import DAMPERS, DamperProblem, damper_problem
@@ -256,8 +257,6 @@ class DamperDesign:
         >>> d.plot().axes[0, 0].get_ylabel()
         'largest car amplitude [mm]'
         """
-        from ..plots import plot_damper_design
-
         return plot_damper_design(self, ax=ax)
 
 
