@@ -28,15 +28,15 @@ import time
 import control
 import numpy as np
 
-from trainss import design_active, lti_response, preset, speed_model
+from trainss import design_active, lti_response, plant, preset, speed_model
 
 GOAL_S = 60.0
 
 
 def _baseline_loop(design, U: float, groups) -> control.StateSpace:
     """The replaced path's closed loop: `control.interconnect` of the train and the controller by names."""
-    train = speed_model(design.params).plant(U, tuple(dict.fromkeys(list(groups) + ["strokes", "supports", "floor"])),
-                                             inputs=("forces", "actuators"), actuators=design.actuators, name="train")
+    train = plant(speed_model(design.params), tuple(dict.fromkeys(list(groups) + ["strokes", "supports", "floor"])),
+                  U=U, inputs=("forces", "actuators"), actuators=design.actuators, name="train")
     controller = design.controller(U)
     names = [n for n in train.output_labels if n.split("[")[0] in {"a_wd_front", "a_wd_centre", "a_wd_rear",
                                                                     "d_front", "d_rear"}] if groups else ["y[1]"]
@@ -45,10 +45,11 @@ def _baseline_loop(design, U: float, groups) -> control.StateSpace:
                                 check_unused=False)
 
 
-def measure(n_cars: int = 16, budget_s: float = 30.0) -> dict:
+def measure(n_cars: int = 16, budget_s: float = 30.0, speed_step: float = 20.0) -> dict:
+    """Our time and the replaced path's (its eigen loop scaled from ``budget_s``), with their agreement."""
     params = preset("sakuma2008-table2", n_cars=n_cars)
     clock = time.perf_counter()
-    design = design_active(params, speeds=np.arange(0.0, 401.0, 20.0), actuators=[n_cars])
+    design = design_active(params, speeds=np.arange(0.0, 401.0, speed_step), actuators=[n_cars])
     ours = time.perf_counter() - clock
     check = design.check_speeds_mps
     clock, done, worst = time.perf_counter(), 0, -math.inf

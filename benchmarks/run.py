@@ -24,6 +24,8 @@ Rows:
 - the ride response of the 16-car bogie train under buffeting and the track at 100
   speeds (`trainss.ride_response`) against a dense solve per frequency
   (benchmarks/bench_ride.py);
+- an active suspension for 16 cars, LQG on the tail car, 21 schedule speeds, with its margins,
+  limits and certificate, against the replaced path (benchmarks/bench_active.py);
 - a 1000-car, 1e4-step time response (`trainss.solvers.integrate`) and
   `control.forced_response` on a 200-car train;
 - peak memory (tracemalloc: Python and numpy allocations of this process) of
@@ -182,6 +184,19 @@ def _ride_rows(n_speeds: int = 100) -> list[str]:
                  f"{bench_ride.GOAL_S:g} s; one speed with EN 12299's a_YP95: {r['en12299_one_speed_s']:.1f} s")]
 
 
+def _active_rows() -> list[str]:
+    import bench_active
+
+    r = bench_active.measure()
+    scaled = f"eigen loop timed on {r['baseline_eigen_speeds']} of {r['check_speeds']} check speeds, scaled; "
+    return [_row(f"active suspension, N = {r['n_cars']}, LQG on the tail car, {r['n_speeds']} schedule speeds "
+                 f"(`trainss.design_active`: margins, limits per speed, certificate)", r["ours_s"], None,
+                 "the replaced path: `control.interconnect` + eigvals per check speed, every car's statistics with "
+                 "W_d states", r["baseline_s"],
+                 f"{scaled}largest Re(s) differs by {r['abscissa_difference']:.0e} 1/s; certified {r['certified']}; "
+                 f"goal < {bench_active.GOAL_S:g} s")]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true",
@@ -223,6 +238,7 @@ def main() -> None:
         lines += _critical_map_rows()
     lines += _buffeting_rows()
     lines += _ride_rows()
+    lines += _active_rows()
     resp = long_trains.time_response_row()
     task = (f"time response, N = {resp['n_cars']}, {resp['steps']} steps of {resp['dt'] * 1e3:.3f} ms "
             "(`solvers.integrate`)")

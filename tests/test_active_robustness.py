@@ -18,7 +18,7 @@ import control
 import numpy as np
 import pytest
 
-from trainss import Hardware, design_active, preset, speed_model
+from trainss import Hardware, design_active, plant, preset, speed_model
 from trainss.active.loops import discretise
 from trainss.active.robustness import loop_response
 from trainss.active.schedule import close
@@ -161,8 +161,8 @@ def test_parametric_uncertainty_is_the_worst_corner_of_independent_plants():
     for rho in (1 - 0.1, 1 + 0.1):
         for cn in (1 - 0.2, 1 + 0.2):
             params = TWO_CARS.replace(rho_car=TWO_CARS.rho_car * rho, C_N=TWO_CARS.C_N * cn)
-            train = speed_model(params).plant(U, ("strokes", "supports", "floor"), inputs="actuators",
-                                              actuators=[2])
+            train = plant(speed_model(params), ("strokes", "supports", "floor"), U=U, inputs="actuators",
+                          actuators=[2])
             y = [train.output_labels.index(name) for name in design.schedule.measurements]
             A, B, C, D = (np.asarray(m) for m in (train.A, train.B, train.C, train.D))
             worst = max(worst, float(np.max(np.linalg.eigvals(close(A, B, C[y], D[y], A_k, B_k, C_k)).real)))

@@ -260,7 +260,6 @@ OTHER_EIGENPROBLEMS = {  # not the state matrix of a system
     ("comfort", "en12299_lateral_comfort_from_psd"): "a window's covariance (symmetric Toeplitz halves)",
     ("buffeting", "_correlated_coefficients"): "a Corcos field's Hermitian cross-spectral matrix, factored",
     ("buffeting", "_loads"): "a Corcos field's Hermitian cross-spectral matrix, factored",
-<<<<<<< HEAD
     ("active", "Modal.__init__"): "a loop's modal form for its frequency responses (the stability verdicts use "
                                   "_critical.eigensystem)",
     ("active", "_Node.__init__"): "the certificate's eigenbasis (and Schur split) of the loop matrix over a speed interval",
@@ -274,23 +273,10 @@ OTHER_EIGENPROBLEMS = {  # not the state matrix of a system
     ("active", "_stabilizing_riccati"): "the Riccati solution's definiteness",
     ("active", "hinf_norm"): "the Hamiltonian of the H-infinity norm's imaginary-axis test",
     ("active", "is_below"): "the Hamiltonian of the H-infinity norm's imaginary-axis test",
-}
-EIGEN_SOLVES_TO_MOVE = {  # to `_critical.eigensystem`
-    ("norms", "h2_norm"): "the house-layers step of issue 24 (with its own stability tolerance)",
-}
-INSTABILITY_TESTS_ELSEWHERE = {  # to `_critical.unstable_count` / `all_decaying`, or a tolerance for any system
-    ("lti", "lti_response"): "any LTI system: with active's tests, the house-layers step of issue 24 (the train's "
-                             "relative tolerance calls Re s = -1 marginal beside a closed loop's 1e11 1/s poles)",
-}
-TOO_LARGE_ELSEWHERE = {  # to a refusal of `_limits`
-    ("parameters", "TrainParameters.__post_init__"): "n_cars beyond MAX_CARS; the house-layers step of issue 24",
-}
-=======
     ("ride", "_spectral_factor"): "the Hermitian factor L L^H of a random source's cross-spectral matrix",
 }
 INSTABILITY_TESTS_ELSEWHERE: dict[tuple[str, str], str] = {}  # to `_critical`'s classifiers
 TOO_LARGE_ELSEWHERE: dict[tuple[str, str], str] = {}  # to a refusal of `_limits`
->>>>>>> main
 VALIDITY_PHRASES = ("tunnel clearance", "small-angle", "outside the linear model", "linear model is out of range")
 VALIDITY_WORDING_ELSEWHERE = {  # not the warning's wording
     ("harness", "<module>"): "the anchor of docs/paper-notes.md's section on it, linear-validity-...-small-angles",

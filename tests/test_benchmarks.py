@@ -107,3 +107,11 @@ def test_bench_long_onsets_threads_compares_the_same_run():
     r = _load("bench_long_onsets").measure_threads(n_cars=2, repeats=1)
     assert r["same_onsets"] and len(r["default_s"]) == len(r["single_s"]) == 1
     assert all(t > 0 for t in r["default_s"] + r["single_s"])
+
+
+@pytest.mark.slow
+def test_bench_active_baseline_sees_the_same_loop():
+    r = _load("bench_active").measure(n_cars=2, budget_s=2.0, speed_step=100.0)
+    assert r["abscissa_difference"] < 1e-8 and r["stable"] and r["certified"]
+    # the replaced path's statistics leave the sensor noise out: ours includes it, so it is larger
+    assert r["tail_reported_rms"] > r["tail_field_rms"]

@@ -33,7 +33,7 @@ from .ride import RideResponse, ride_response
 from .sweep import stability_map
 from .design import (DamperDesign, DamperProblem, ParetoFront, Verification, damper_locus,
                      damper_problem, design_band, design_dampers, pareto_front, verify_design)
-from .active import ActiveDesign, design_active
+from .active import ActiveDesign, Hardware, design_active, simulate_schedule
 
 __all__ = [
     # errors
@@ -65,7 +65,8 @@ __all__ = [
     "TrackIrregularity", "ride_response", "RideResponse",
     # damper design and active suspension
     "damper_problem", "DamperProblem", "design_dampers", "DamperDesign", "verify_design", "Verification",
-    "pareto_front", "ParetoFront", "damper_locus", "design_band", "design_active", "ActiveDesign",
+    "pareto_front", "ParetoFront", "damper_locus", "design_band", "design_active", "ActiveDesign", "Hardware",
+    "simulate_schedule",
 ]
 # `critical_speeds` and `CriticalSpeeds` (imported above) are the first names of `resonance_speeds` and
 # `ResonanceSpeeds`, kept as aliases outside `__all__`: in trainss a critical speed is an onset.

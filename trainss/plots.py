@@ -1243,9 +1243,6 @@ def plot_active_robustness(design, U: float | None = None, *, ax=None):
     """
     import numpy as np
 
-    from .active.robustness import loop_response
-    from .errors import InputError
-
     if design.robustness is None:
         raise InputError("design has no robustness report (design_active(..., robustness=True) computes it)")
     grid, before = _panels(ax, 3, figsize=(7.5, 9.0), layout="constrained")
@@ -1276,7 +1273,7 @@ def plot_active_robustness(design, U: float | None = None, *, ax=None):
     top = 1e3 if design.schedule.dt is None else 0.5 / design.schedule.dt
     f = np.geomspace(1e-2, top * (1 - 1e-6), 600)
     for k, at in enumerate(("actuators", "sensors")):
-        L = loop_response(design.schedule, speed, at, 2 * np.pi * f)
+        L = design.loop_response(speed, at, 2 * np.pi * f)
         eye = np.eye(L.shape[1])[None]
         S = np.linalg.inv(eye + L)
         T = L @ S

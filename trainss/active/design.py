@@ -35,37 +35,40 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
+import pathlib
 from dataclasses import dataclass, field as dataclass_field
 from typing import Any, Iterable
 
 import control
 import numpy as np
 
-from ..errors import InputError, InputTypeError
-from .._critical import eigensystem
-from .._arguments import check_paper_car
-from .._checks import increasing_grid, one_of, real_scalar
+from ..errors import InputError
+from .._critical import eigensystem, is_oscillatory
+from .._arguments import check_instance, check_paper_car
+from .._limits import MAX_ACTIVE_STATES, MAX_CHECK_SPEEDS, require_at_most
+from .._checks import increasing_grid, one_of, real_points, real_scalar
 from ..buffeting import BuffetingForce
 from ..lti import lti_response
 from ..model import speed_model
 from ..parameters import LARGEST_MAGNITUDE, TrainParameters
-from ..plant import FLOOR_POINTS, output_names, plant
+from ..plots import plot_active_design, plot_active_robustness
+from ..statespace import FLOOR_POINTS, output_names, plant
 from ..stability import onsets
 from .certificate import Certificate, certify
+from .export import save_controller
 from .disturbance import disturbance_model
 from .layout import DESIGN_SCALE, Layout, Weights, cars, sensor_noise as noise_densities, weight
 from .loops import Hardware, PlantPolynomial, applied, decays, loop_plant
 from .lqg import noise_intensity
-from .robustness import RobustnessReport, margins_at
+from .robustness import RobustnessReport, loop_response, margins_at
 from .schedule import Schedule, design_schedule, extend, plant_builder, setting, spectrum, stable_at, uses
 from .statistics import SpeedReport, crest_factor, gaussian_exceedance, loop_statistics
+from .tuning import tune_skyhook
 
 __all__ = ["METHODS", "ActiveDesign", "design_active"]
 
 METHODS = ("lqg", "hinf", "skyhook")
 
-_MAX_STATES = 400
-_MAX_CHECK_SPEEDS = 5000
 _CRITICAL_RTOL = 1e-4
 _MAX_REFINEMENTS = 12
 _REFINE_BATCH = 4
@@ -261,9 +264,8 @@ class ActiveDesign:
         groups = [outputs] if isinstance(outputs, str) else list(outputs)
         layout = self.schedule.setting.layout
         wanted = output_names(self.params.n_cars, groups)
-        train = self.schedule.setting.family.plant(
-            float(U), tuple(dict.fromkeys(groups + ["strokes", "supports", "floor"])), inputs=("forces", "actuators"),
-            actuators=self.actuators)
+        train = plant(self.schedule.setting.family, tuple(dict.fromkeys(groups + ["strokes", "supports", "floor"])),
+                      U=float(U), inputs=("forces", "actuators"), actuators=self.actuators)
         p = loop_plant(train, layout.forces, layout.actuator_names, wanted, layout.measurements, self.hardware,
                        self.hardware.delay_s)
         n_train = len(wanted)
@@ -351,8 +353,6 @@ class ActiveDesign:
         >>> d.plot().axes.shape
         (2, 1)
         """
-        from ..plots import plot_active_design
-
         return plot_active_design(self, ax=ax)
 
     def plot_robustness(self, U: float | None = None, ax=None):
@@ -380,9 +380,63 @@ class ActiveDesign:
         >>> d.plot_robustness().axes.shape
         (3, 1)
         """
-        from ..plots import plot_active_robustness
-
         return plot_active_robustness(self, U, ax=ax)
+
+    def loop_response(self, U: float, at: str, omega) -> np.ndarray:
+        """The loop transfer L at frequencies omega, broken at ``at``.
+
+        L(j w) (sampled: L(e^{j w h})), python-control's negative-feedback
+        convention: S = (I + L)^-1.
+
+        Parameters
+        ----------
+        U : float
+            Train speed, m/s (the schedule's rule; its ends held beyond the range).
+        at : {"actuators", "sensors"}
+            Where the loop is broken.
+        omega : array_like
+            Frequencies, rad/s.
+
+        Returns
+        -------
+        ndarray, complex, (n_w, n, n)
+
+        Examples
+        --------
+        >>> from trainss import design_active, preset
+        >>> d = design_active(preset("sakuma2008-table2", n_cars=1), speeds=[50, 100], critical_scan_max=200.0,
+        ...                   robustness=False, certify_range=False)
+        >>> d.loop_response(100.0, "sensors", [1.0, 10.0]).shape
+        (2, 6, 6)
+        """
+        at = one_of("at", at, ("actuators", "sensors"))
+        omega = real_points("omega", omega, low=0.0, unit="rad/s")
+        return loop_response(self.schedule, real_scalar("U", U, low=0.0, high=1e30, unit="m/s"), at, omega)
+
+    def save_controller(self, path) -> "pathlib.Path":
+        """Write the controllers and plants per speed to a `.mat` file.
+
+        See `trainss.active.export.save_controller`.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The file (``.mat`` is appended when missing).
+
+        Returns
+        -------
+        pathlib.Path
+
+        Examples
+        --------
+        >>> import tempfile, pathlib
+        >>> from trainss import design_active, preset
+        >>> d = design_active(preset("sakuma2008-table2", n_cars=1), speeds=[50, 100], critical_scan_max=200.0,
+        ...                   robustness=False, certify_range=False)
+        >>> d.save_controller(pathlib.Path(tempfile.mkdtemp()) / "k").suffix
+        '.mat'
+        """
+        return save_controller(self, path)
 
 
 def _first_loss(schedule: Schedule, speeds: np.ndarray, known: list) -> tuple[float, str]:
@@ -404,7 +458,9 @@ def _first_loss(schedule: Schedule, speeds: np.ndarray, known: list) -> tuple[fl
                 lo, hi = (mid, hi) if stable_at(schedule, mid, hold=True)[0] else (lo, mid)
             eigenvalues = spectrum(schedule, hi, hold=True)
             lead = eigenvalues[np.argmax(eigenvalues.real)]
-            return hi, "flutter" if abs(lead.imag) > 1e-6 * max(1.0, abs(lead)) else "divergence"
+            # flutter when the leading eigenvalue's own frequency is resolved (a closed loop's fast poles are
+            # no scale for it)
+            return hi, "flutter" if is_oscillatory(lead, max(1.0, abs(lead))) else "divergence"
         previous = float(U)
     return math.nan, "none"
 
@@ -412,8 +468,7 @@ def _first_loss(schedule: Schedule, speeds: np.ndarray, known: list) -> tuple[fl
 def _uncertainty(value: Any) -> dict:
     if value is None:
         return {}
-    if not isinstance(value, dict):
-        raise InputTypeError(f"uncertainty = {value!r} is not a dict of TrainParameters fields and relative ranges")
+    check_instance("uncertainty", value, dict, "of TrainParameters fields and relative ranges")
     if len(value) > _MAX_UNCERTAIN:
         raise InputError(f"uncertainty names {len(value)} fields; allowed at most {_MAX_UNCERTAIN} "
                          f"(2^{_MAX_UNCERTAIN} corners per speed)")
@@ -631,12 +686,8 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
     lo, hi = min(float(grid[0]), U_design), max(float(grid[-1]), U_design)
     scan_max = (2 * hi if critical_scan_max is None
                 else real_scalar("critical_scan_max", critical_scan_max, low=hi, unit="m/s"))
-    field_ = BuffetingForce() if field is None else field
-    if not isinstance(field_, BuffetingForce):
-        raise InputTypeError(f"field = {field!r} is not a trainss.BuffetingForce")
-    hardware_ = Hardware() if hardware is None else hardware
-    if not isinstance(hardware_, Hardware):
-        raise InputTypeError(f"hardware = {hardware!r} is not a trainss.Hardware")
+    field_ = BuffetingForce() if field is None else check_instance("field", field, BuffetingForce)
+    hardware_ = Hardware() if hardware is None else check_instance("hardware", hardware, Hardware)
     clearance = math.inf if stroke_limit is None else real_scalar("stroke_limit", stroke_limit, low=0.0,
                                                                    low_open=True, high=1e3, unit="m")
     duration = real_scalar("peak_duration_s", peak_duration_s, low=1.0, high=1e6, unit="s")
@@ -645,19 +696,19 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
         raise InputError(f"meet_limits = True is for method='lqg'; method = {method!r} (skyhook meets the force "
                          "limit by its tuning)")
     check_count = (hi - lo) / step + grid.size + 1
-    if check_count > _MAX_CHECK_SPEEDS:
-        raise InputError(f"check_step = {check_step!r} m/s gives {check_count:.3g} check speeds over "
-                         f"{lo:g}-{hi:g} m/s; allowed at most {_MAX_CHECK_SPEEDS}: use a larger check_step")
+    require_at_most(check_count, MAX_CHECK_SPEEDS,
+                    f"check_step = {check_step!r} m/s gives {check_count:.3g} check speeds over "
+                    f"{lo:g}-{hi:g} m/s; allowed at most {MAX_CHECK_SPEEDS}: use a larger check_step")
     scan_count = scan_max / (5 * step) + 1
-    if scan_count > _MAX_CHECK_SPEEDS:
-        raise InputError(f"critical_scan_max = {scan_max!r} m/s is out of range: scanned every 5 check_step = "
-                         f"{5 * step:g} m/s it gives {scan_count:.3g} speeds; allowed range [{hi:g}, "
-                         f"{5 * step * (_MAX_CHECK_SPEEDS - 1):g}] m/s at this check_step")
+    require_at_most(scan_count, MAX_CHECK_SPEEDS,
+                    f"critical_scan_max = {scan_max!r} m/s is out of range: scanned every 5 check_step = "
+                    f"{5 * step:g} m/s it gives {scan_count:.3g} speeds; allowed range [{hi:g}, "
+                    f"{5 * step * (MAX_CHECK_SPEEDS - 1):g}] m/s at this check_step")
     states = 4 * n + 4 * n + (18 * len(layout.comfort) if method == "hinf" else 0)
-    if states > _MAX_STATES:
-        raise InputError(f"the design model would have {states} states (4N train + 4N disturbance"
-                         f"{' + 18 per comfort car' if method == 'hinf' else ''}); allowed at most {_MAX_STATES}: "
-                         "use fewer cars or comfort cars")
+    require_at_most(states, MAX_ACTIVE_STATES,
+                    f"the design model would have {states} states (4N train + 4N disturbance"
+                    f"{' + 18 per comfort car' if method == 'hinf' else ''}); allowed at most {MAX_ACTIVE_STATES}: "
+                    "use fewer cars or comfort cars")
 
     family = speed_model(params)
     disturbance = disturbance_model(params, field_)
@@ -669,8 +720,6 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
         s = dataclasses.replace(s, limits=(params, field_, float(force_limit), saturation, duration))
     tuning = None
     if method == "skyhook":
-        from .tuning import tune_skyhook
-
         fixed, tuning = tune_skyhook(s, params, field_, positive, force_limit)
         s = dataclasses.replace(s, fixed=fixed)
     schedule = design_schedule(s, positive, (lo, hi))

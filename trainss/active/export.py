@@ -18,7 +18,8 @@ import pathlib
 import numpy as np
 import scipy.io
 
-from ..errors import InputError, InputTypeError
+from .._arguments import check_instance
+from ..errors import InputError
 
 __all__ = ["save_controller", "controllers", "plants"]
 
@@ -63,8 +64,7 @@ def save_controller(design, path) -> pathlib.Path:
     >>> scipy.io.loadmat(out)["controller_A"].shape[0]
     3
     """
-    if not isinstance(path, (str, pathlib.Path)):
-        raise InputTypeError(f"path = {path!r} is not a str or pathlib.Path")
+    check_instance("path", path, (str, pathlib.Path))
     target = pathlib.Path(path)
     if target.suffix != ".mat":
         target = target.with_suffix(target.suffix + ".mat")

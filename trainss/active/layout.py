@@ -13,9 +13,10 @@ from typing import Any, Iterable
 
 import numpy as np
 
-from ..errors import InputError, InputTypeError
+from .._arguments import check_instance
+from ..errors import InputError
 from .._checks import car_list, real_scalar
-from ..plant import FLOOR_POINTS, PlantScale, input_names
+from ..statespace import FLOOR_POINTS, PlantScale, input_names
 
 __all__ = ["DEFAULT_SENSOR_NOISE"]
 
@@ -111,8 +112,7 @@ def sensor_noise(value: Any) -> dict:
     noise = dict(DEFAULT_SENSOR_NOISE)
     if value is None:
         return noise
-    if not isinstance(value, dict):
-        raise InputTypeError(f"sensor_noise = {value!r} is not a dict; keys {sorted(DEFAULT_SENSOR_NOISE)}")
+    check_instance("sensor_noise", value, dict, f"keys {sorted(DEFAULT_SENSOR_NOISE)}")
     unknown = sorted(set(value) - set(DEFAULT_SENSOR_NOISE))
     if unknown:
         raise InputError(f"sensor_noise has unknown key(s) {unknown}; allowed keys: {sorted(DEFAULT_SENSOR_NOISE)}")

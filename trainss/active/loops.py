@@ -28,9 +28,10 @@ import control
 import numpy as np
 import scipy.linalg
 
-from ..errors import InputError, InputTypeError, RunError
+from .._arguments import check_instance
+from ..errors import InputError, RunError
 from .._checks import positive_int, real_scalar
-from .._critical import eigensystem
+from .._critical import eigensystem, system_all_decaying
 
 __all__ = ["Hardware"]
 
@@ -40,22 +41,25 @@ _POLYNOMIAL_RTOL = 1e-8  # the plant is exactly quadratic in U: a fourth speed c
 
 
 def decays(eigenvalues: np.ndarray, dt: float | None = None) -> bool:
-    """True when every eigenvalue of a loop decays: Re s < 0 (sampled, dt given: |z| < 1).
+    """True when every eigenvalue of a loop decays (sampled, dt given: as rates ln z / dt).
 
-    The one stability verdict of `trainss.active`, for any loop: a strict sign test, not the train's
-    relative tolerance (`trainss._critical`), since a closed loop's poles span 1e-1 to 1e11 1/s and a
-    tolerance relative to the fastest would call a slowly decaying mode marginal.
+    The one stability verdict of `trainss.active`: `trainss._critical`'s tolerance for any LTI system,
+    eigenvalue by eigenvalue (a closed loop's poles span 1e-1 to 1e11 1/s, where the train's tolerance,
+    relative to the fastest, would call a slowly decaying mode marginal).
     """
-    eigenvalues = np.asarray(eigenvalues)
+    eigenvalues = np.asarray(eigenvalues, dtype=complex)
     if not eigenvalues.size:
         return True
-    return bool(np.all(np.abs(eigenvalues) < 1.0)) if dt is not None else bool(np.all(eigenvalues.real < 0.0))
+    if dt is not None:
+        with np.errstate(divide="ignore"):
+            eigenvalues = np.log(eigenvalues) / dt
+        eigenvalues = np.where(np.isfinite(eigenvalues), eigenvalues, -1e300)   # z = 0: decays at once
+    return system_all_decaying(eigenvalues)
 
 
 def siso_realisation(name: str, sys: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(A, B, C, D) of a stable, proper, continuous SISO system with DC gain 1, refused otherwise."""
-    if not isinstance(sys, (control.StateSpace, control.TransferFunction)):
-        raise InputTypeError(f"{name} = {sys!r} is not a control.StateSpace or control.TransferFunction")
+    check_instance(name, sys, (control.StateSpace, control.TransferFunction))
     if not sys.issiso() or not sys.isctime():
         raise InputError(f"{name} must be a continuous-time SISO system; it has {sys.ninputs} input(s), "
                          f"{sys.noutputs} output(s) and dt = {sys.dt!r}")

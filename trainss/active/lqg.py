@@ -17,7 +17,7 @@ import numpy as np
 import scipy.linalg
 
 from ..errors import InputError
-from .._critical import eigensystem
+from .._critical import eigensystem, system_decaying_mask
 from .design_model import DesignModel, SampledModel
 from .layout import DESIGN_SCALE, Layout, Weights
 
@@ -37,9 +37,11 @@ def require_reachable(model: DesignModel, layout: Layout, sigma: float, U: float
     A = model.A
     n = A.shape[0]
     eigenvalues = eigensystem(A)
-    # an undamped mode (Re(s) zero to round-off) counts as reaching Re(s) = 0 > -sigma
-    slow = eigenvalues[eigenvalues.real >= -sigma - 1e-9 * np.abs(eigenvalues)]
-    for s in slow[np.argsort(-slow.real)]:
+    # a mode that does not decay (undamped to round-off) counts as reaching Re(s) = 0 > -sigma
+    decays = system_decaying_mask(eigenvalues)
+    slow = (eigenvalues.real >= -sigma - 1e-9 * np.abs(eigenvalues)) | ~decays
+    for i in np.flatnonzero(slow)[np.argsort(-eigenvalues[slow].real)]:
+        s = eigenvalues[i]
         shifted = A - s * np.eye(n)
         for pencil, cannot in ((np.hstack([shifted, model.B_u]), "the actuators cannot move"),
                                (np.vstack([shifted, model.C_m]).conj().T, "the sensors cannot see")):
@@ -48,7 +50,7 @@ def require_reachable(model: DesignModel, layout: Layout, sigma: float, U: float
                 continue
             share = np.linalg.norm(np.linalg.svd(pencil)[0][model.n_plant:, -1])  # where the blocked mode lives
             # the disturbance's band-pass filters are stable by construction: an undamped mode is the train's
-            damped = s.real < -1e-9 * abs(s) if s else False
+            damped = bool(decays[i])
             owner = ("the design model's disturbance (its band-pass filters, slowest at the lowest positive grid "
                      "speed)" if share > 0.5 and damped else "the train")
             mode = f"{cannot} a mode of {owner} at s = {s:.3g} 1/s"

@@ -32,6 +32,7 @@ from ..errors import InputError
 from .._critical import eigensystem
 from .._checks import real_scalar
 from ..model import SpeedModel
+from ..statespace import plant
 from .design_model import DesignModel, design_model, sampled_model
 from .disturbance import Disturbance
 from .hinf import GeneralizedPlant, hinf_norm, hinf_synthesis
@@ -87,8 +88,8 @@ def plant_builder(family: SpeedModel, layout: Layout, hardware: Hardware, *, wei
     groups = tuple(g for g in ("strokes", "supports", "floor", "comfort") if g in cars)
 
     def build(U: float) -> LoopPlant:
-        train = family.plant(U, groups, inputs=("forces", "actuators"), actuators=layout.actuators,
-                             output_cars=cars, scale=scale)
+        train = plant(family, groups, U=U, inputs=("forces", "actuators"), actuators=layout.actuators,
+                      output_cars=cars, scale=scale)
         return loop_plant(train, layout.forces, layout.actuator_names, performance, layout.measurements,
                           hardware, delay_s)
 

@@ -36,17 +36,10 @@ import pathlib
 import control
 import numpy as np
 
-<<<<<<< HEAD:analyses/active_table2.py
 from trainss import (BuffetingForce, Hardware, buffeting_forces, buffeting_response, design_active,
                      design_dampers, force_csd, lti_response, plant, preset)
-from trainss.analyses._figures import new_figure, save
-from trainss.report import Check, script_main
-=======
-from trainss import (BuffetingForce, buffeting_forces, buffeting_response, design_active, design_dampers,
-                     force_csd, lti_response, plant, preset)
 from trainss.harness.analyses._figures import new_figure, save
 from trainss.harness.report import Check, script_main
->>>>>>> main:trainss/harness/analyses/active_table2.py
 
 FIGURE = "active"
 TITLE = "Active lateral suspension (LQG, H-infinity) against tunnel buffeting, Table 2 train"
