@@ -6,6 +6,7 @@ import control
 import numpy as np
 
 from trainss import h2_norm, lti_response
+from trainss.active.schedule import generalized_plant
 
 
 def interconnected(design, U: float, with_noise: bool = False) -> control.StateSpace:
@@ -50,3 +51,15 @@ def field_and_noise_rms(design, U: float) -> dict:
                              loop.D[i:i + 1][:, noise_inputs])
         out[name] = (float(field.rms[i]), h2_norm(channel))
     return out
+
+
+def hinf_closed_loop(design, U: float) -> control.StateSpace:
+    """T_zw of an H-infinity design's generalized plant at its schedule speed U and its controller, by `lft`."""
+    s = design.schedule.setting
+    g = generalized_plant(s.design_model(U), s.layout, s.weights.sigma)
+    A_k, B_k, C_k, D_k = design.schedule.designs[list(design.schedule.speeds_mps).index(U)][:4]
+    P = control.ss(g.A, np.hstack([g.B1, g.B2]), np.vstack([g.C1, g.C2]),
+                   np.block([[np.zeros((g.C1.shape[0], g.B1.shape[1])), g.D12], [g.D21, g.D22]]))
+    # the synthesis solved the sigma-shifted problem: its controller is the returned one shifted back
+    K = control.ss(A_k + s.weights.sigma * np.eye(A_k.shape[0]), B_k, C_k, D_k)
+    return P.lft(K, g.B2.shape[1], g.C2.shape[0])

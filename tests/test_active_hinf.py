@@ -19,6 +19,8 @@ from trainss import design_active, preset
 from trainss.active.hinf import GeneralizedPlant, hinf_norm, hinf_synthesis, is_below
 from trainss.active.schedule import generalized_plant
 
+from active_routes import hinf_closed_loop
+
 HAS_SLYCOT = importlib.util.find_spec("slycot") is not None
 TABLE2 = preset("sakuma2008-table2")
 PROBLEMS = {"issue": {}, "acceleration_scale": {"acceleration_scale": 0.1 * (1 + 1e-6)},
@@ -30,17 +32,6 @@ def designs():
     return {name: design_active(TABLE2, speeds=[TABLE2.U], critical_scan_max=TABLE2.U, actuators=[5],
                                 method="hinf", robustness=False, certify_range=False, **change)
             for name, change in PROBLEMS.items()}
-
-
-def _closed_loop(design):
-    s = design.schedule.setting
-    g = generalized_plant(s.design_model(TABLE2.U), s.layout, s.weights.sigma)
-    A_k, B_k, C_k, D_k = design.schedule.designs[0][:4]
-    P = control.ss(g.A, np.hstack([g.B1, g.B2]), np.vstack([g.C1, g.C2]),
-                   np.block([[np.zeros((g.C1.shape[0], g.B1.shape[1])), g.D12], [g.D21, g.D22]]))
-    # the synthesis solved the sigma-shifted problem: its controller is the returned one shifted back
-    K = control.ss(A_k + s.weights.sigma * np.eye(A_k.shape[0]), B_k, C_k, D_k)
-    return P.lft(K, g.B2.shape[1], g.C2.shape[0])
 
 
 def test_gamma_is_continuous_in_the_problem(designs):
@@ -56,7 +47,7 @@ def test_gamma_is_continuous_in_the_problem(designs):
 def test_every_returned_controller_achieves_its_gamma_by_an_independent_norm(designs):
     for name, d in designs.items():
         info = d.schedule.designs[0][4]
-        loop = _closed_loop(d)
+        loop = hinf_closed_loop(d, TABLE2.U)
         assert np.max(control.poles(loop).real) < 0, name
         if HAS_SLYCOT:
             norm = float(control.linfnorm(loop)[0])

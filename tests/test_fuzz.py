@@ -422,11 +422,17 @@ def test_huge_frequencies_and_amplitudes_give_the_asymptotes_not_nan():
 
 
 @pytest.mark.parametrize("change", [{"force_limit": 1e9}, {"field": BuffetingForce(strouhal=10.0)}])
-def test_an_h_infinity_synthesis_slycot_cannot_finish_is_an_input_error_naming_the_method(change):
-    # SB10AD finds no stabilizing controller for these weights or this field, though the LQG loop
-    # reaches a finite gamma: the method and weights, not a bug, so exit 2 with what to try
-    with pytest.raises(InputError, match=r"method = 'hinf'.*method='lqg'"):
-        trainss.design_active(ONE_CAR, method="hinf", **DESIGN | change)
+def test_weights_and_fields_slycots_sb10ad_could_not_finish_get_a_verified_h_infinity_controller(change):
+    # SB10AD found no stabilizing controller for these weights or this field (the LQG loop reached a
+    # finite gamma); the gamma bisection finds one, and its T_zw norm, computed by control.linfnorm,
+    # is within the gamma it reports at every schedule speed
+    from active_routes import hinf_closed_loop
+
+    design = trainss.design_active(ONE_CAR, method="hinf", robustness=False, **DESIGN | change)
+    for U, controller in zip(design.schedule.speeds_mps, design.schedule.designs):
+        loop = hinf_closed_loop(design, float(U))
+        assert np.max(control.poles(loop).real) < 0, U
+        assert float(control.linfnorm(loop)[0]) <= controller[4]["gamma"] * (1 + 1e-3), U
 
 
 @pytest.mark.slow

@@ -571,6 +571,11 @@ class Schedule:
 
 def design_schedule(s: Setting, speeds: Iterable[float], range_mps: tuple[float, float]) -> Schedule:
     """A schedule designed at ``speeds`` (positive) for the range ``range_mps``."""
+    speeds, start = [float(U) for U in speeds], float(range_mps[0])
+    if s.method != "skyhook" and start not in speeds:
+        # the range's start holds the lowest design's gains: a mode undamped there that they cannot
+        # reach is refused now, not found unstable by the check (sigma 0: only undamped modes count)
+        require_reachable(s.design_model(start), s.layout, 0.0, start)
     return extend(Schedule(setting=s, speeds_mps=np.zeros(0), designs=(), range_mps=range_mps), speeds)
 
 
