@@ -27,6 +27,8 @@ Rows:
 - `onsets` of the 16-car bogie train `hs-bogie` over 0:400:4 and its steady
   state for N = 100, 200, 1000 (and 10000) cars at 200 force speeds with the
   growth exponent in N (benchmarks/bench_bogie.py);
+- an active suspension for 16 cars, LQG on the tail car, 21 schedule speeds, with its margins,
+  limits and certificate, against the replaced path (benchmarks/bench_active.py);
 - a 1000-car, 1e4-step time response (`trainss.solvers.integrate`) and
   `control.forced_response` on a 200-car train;
 - peak memory (tracemalloc: Python and numpy allocations of this process) of
@@ -207,6 +209,19 @@ def _bogie_rows(with_10000: bool) -> list[str]:
     return rows
 
 
+def _active_rows() -> list[str]:
+    import bench_active
+
+    r = bench_active.measure()
+    scaled = f"eigen loop timed on {r['baseline_eigen_speeds']} of {r['check_speeds']} check speeds, scaled; "
+    return [_row(f"active suspension, N = {r['n_cars']}, LQG on the tail car, {r['n_speeds']} schedule speeds "
+                 f"(`trainss.design_active`: margins, limits per speed, certificate)", r["ours_s"], None,
+                 "the replaced path: `control.interconnect` + eigvals per check speed, every car's statistics with "
+                 "W_d states", r["baseline_s"],
+                 f"{scaled}largest Re(s) differs by {r['abscissa_difference']:.0e} 1/s; certified {r['certified']}; "
+                 f"goal < {bench_active.GOAL_S:g} s")]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true",
@@ -249,6 +264,7 @@ def main() -> None:
     lines += _buffeting_rows()
     lines += _ride_rows()
     lines += _bogie_rows(with_10000=not args.quick)
+    lines += _active_rows()
     resp = long_trains.time_response_row()
     task = (f"time response, N = {resp['n_cars']}, {resp['steps']} steps of {resp['dt'] * 1e3:.3f} ms "
             "(`solvers.integrate`)")

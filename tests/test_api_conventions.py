@@ -122,7 +122,9 @@ PLOTS = {
     "trainss.plots.plot_ride_response": (lambda ax: plots.plot_ride_response(result("ride"), "psd", ax=ax), 1),
     "trainss.ride.RideResponse.plot": (lambda ax: result("ride").plot("speeds", quantity="wz", ax=ax), 1),
     "trainss.plots.plot_active_design": (lambda ax: plots.plot_active_design(result("active"), ax=ax), 2),
-    "trainss.active.ActiveDesign.plot": (lambda ax: result("active").plot(ax=ax), 2),
+    "trainss.active.design.ActiveDesign.plot": (lambda ax: result("active").plot(ax=ax), 2),
+    "trainss.plots.plot_active_robustness": (lambda ax: plots.plot_active_robustness(result("active"), ax=ax), 3),
+    "trainss.active.design.ActiveDesign.plot_robustness": (lambda ax: result("active").plot_robustness(ax=ax), 3),
 }
 
 

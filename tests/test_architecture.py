@@ -260,6 +260,19 @@ OTHER_EIGENPROBLEMS = {  # not the state matrix of a system
     ("comfort", "en12299_lateral_comfort_from_psd"): "a window's covariance (symmetric Toeplitz halves)",
     ("buffeting", "_correlated_coefficients"): "a Corcos field's Hermitian cross-spectral matrix, factored",
     ("buffeting", "_loads"): "a Corcos field's Hermitian cross-spectral matrix, factored",
+    ("active", "Modal.__init__"): "a loop's modal form for its frequency responses (the stability verdicts use "
+                                  "_critical.eigensystem)",
+    ("active", "_Node.__init__"): "the certificate's eigenbasis (and Schur split) of the loop matrix over a speed interval",
+    ("active", "_spectral_radius"): "the Perron root of the certificate's nonnegative coupling matrix",
+    ("active", "_smallest_alpha"): "rho(S - I/2) per frequency, the lower bound of mu in the disk margin's search",
+    ("active", "_delay_margin"): "the loop transfer L(jw)'s eigenvalues, where an equal delay destabilises",
+    ("active", "_delay_margin.moduli"): "the loop transfer L(jw)'s eigenvalues, where an equal delay destabilises",
+    ("active", "_factor"): "the field's Hermitian cross-spectral matrix, factored (the skyhook tuner's)",
+    ("active", "_inverse_sqrt"): "D12' D12 and D21 D21', the H-infinity problem's normalisation",
+    ("active", "_central"): "rho(X Y), the H-infinity coupling condition",
+    ("active", "_stabilizing_riccati"): "the Riccati solution's definiteness",
+    ("active", "hinf_norm"): "the Hamiltonian of the H-infinity norm's imaginary-axis test",
+    ("active", "is_below"): "the Hamiltonian of the H-infinity norm's imaginary-axis test",
     ("ride", "_spectral_factor"): "the Hermitian factor L L^H of a random source's cross-spectral matrix",
 }
 INSTABILITY_TESTS_ELSEWHERE: dict[tuple[str, str], str] = {}  # to `_critical`'s classifiers

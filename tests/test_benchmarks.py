@@ -119,3 +119,11 @@ def test_bench_bogie_baselines_give_the_same_onsets_and_responses():
     assert route["banded"] and route["lower"] == route["upper"] == 9
     row = bench.steady_state_row(10, n_speeds=20)
     assert row["dense_difference"] < 1e-10
+
+
+@pytest.mark.slow
+def test_bench_active_baseline_sees_the_same_loop():
+    r = _load("bench_active").measure(n_cars=2, budget_s=2.0, speed_step=100.0)
+    assert r["abscissa_difference"] < 1e-8 and r["stable"] and r["certified"]
+    # the replaced path's statistics leave the sensor noise out: ours includes it, so it is larger
+    assert r["tail_reported_rms"] > r["tail_field_rms"]
