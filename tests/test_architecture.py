@@ -263,7 +263,7 @@ OTHER_EIGENPROBLEMS = {  # not the state matrix of a system
     ("active", "Modal.__init__"): "a loop's modal form for its frequency responses (the stability verdicts use "
                                   "_critical.eigensystem)",
     ("active", "_Node.__init__"): "the certificate's eigenbasis (and Schur split) of the loop matrix over a speed interval",
-    ("active", "_spectral_radius"): "the Perron root of the certificate's nonnegative coupling matrix",
+    ("active", "_below_one"): "the Perron root of the certificate's nonnegative coupling matrix (when its bounds do not decide)",
     ("active", "_smallest_alpha"): "rho(S - I/2) per frequency, the lower bound of mu in the disk margin's search",
     ("active", "_delay_margin"): "the loop transfer L(jw)'s eigenvalues, where an equal delay destabilises",
     ("active", "_delay_margin.moduli"): "the loop transfer L(jw)'s eigenvalues, where an equal delay destabilises",

@@ -30,8 +30,8 @@ stable region when R d < M d, and such a d exists if and only if
 rho(M^-1 R) < 1 (Perron-Frobenius). So that test is a proof, not a sample,
 that no eigenvalue of the loop at any speed of [U, U + delta] is unstable, up
 to the rounding of the eigen-solve (W V = I to it). The march takes the
-largest delta (halved from the piece's end) that passes, and reports where
-none does.
+largest delta that passes, halved from twice the last certified step (or
+from the piece's end), and reports where none does.
 """
 
 from __future__ import annotations
@@ -267,7 +267,7 @@ class _Node:
                           [np.linalg.norm(P[k:, :k], axis=1)[:, None], R]])
         if not np.all(margins > 0):
             return False
-        return _spectral_radius(R / margins[:, None]) < 1.0
+        return _below_one(R / margins[:, None])
 
 
 def _split_radius(eigenvalues: np.ndarray) -> float:
@@ -279,10 +279,18 @@ def _split_radius(eigenvalues: np.ndarray) -> float:
     return float(0.5 * (edges[widest] + edges[widest + 1]))
 
 
-def _spectral_radius(R: np.ndarray) -> float:
-    """rho of a nonnegative matrix: a positive d with R d < d exists iff rho(R) < 1 (Perron-Frobenius), so
-    that the discs of D^-1 (X + E) D, D = diag(d), have radii below their margins."""
-    return float(np.max(np.abs(np.linalg.eigvals(R)))) if R.size else 0.0
+def _below_one(R: np.ndarray) -> bool:
+    """rho(R) < 1 for a nonnegative R: a positive d with R d < d exists iff it holds (Perron-Frobenius), so
+    that the discs of D^-1 (X + E) D, D = diag(d), have radii below their margins.
+
+    The bounds max_i R_ii <= rho(R) <= max_i sum_j R_ij decide most tests without an eigen-solve."""
+    if not R.size:
+        return True
+    if np.max(np.sum(R, axis=1)) < 1.0:
+        return True
+    if np.max(np.diag(R)) >= 1.0:
+        return False
+    return float(np.max(np.abs(np.linalg.eigvals(R)))) < 1.0
 
 
 def certify(schedule: Schedule, lo: float, hi: float) -> Certificate:
@@ -294,21 +302,23 @@ def certify(schedule: Schedule, lo: float, hi: float) -> Certificate:
         if b <= a:
             continue
         piece = _Piece(schedule, a, b)
-        U = a
+        U, step = a, b - a
         while U < b:
             nodes += 1
             if nodes > _MAX_NODES:
                 failed.append((U, b))
                 break
             node = _Node(piece, U, sampled)
-            delta = b - U
+            # from twice the last certified step: the steps change slowly along a piece, and each halving
+            # from the piece's end costs a test
+            delta = min(b - U, 2.0 * step)
             while node.ok and delta >= _MIN_STEP and not node.passes(U + delta, sampled):
                 delta *= 0.5
             if not node.ok or delta < _MIN_STEP:
                 failed.append((U, b))   # the rest of the piece is not certified (its speeds were checked)
                 break
             else:
-                smallest = min(smallest, delta)
+                smallest, step = min(smallest, delta), delta
             U = b if b - (U + delta) < 1e-12 * max(1.0, b) else U + delta
     merged = []
     for start, end in failed:

@@ -88,10 +88,12 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
     field = BuffetingForce()
     speeds = np.arange(0.0, 401.0, 50.0 if fast else 20.0)
     options = dict(speeds=speeds, check_step=10.0 if fast else 2.0, force_limit=FORCE_LIMIT)
-    tail = design_active(table2, actuators=[TAIL], **options)
-    every = design_active(table2, **options)
+    # the ideal loops' rows need no margins: only the realisable design's robustness is reported
+    ideal = dict(options, robustness=False)
+    tail = design_active(table2, actuators=[TAIL], **ideal)
+    every = design_active(table2, **ideal)
     designs = {"LQG, tail car": tail, "LQG, every car": every,
-               "H-inf, tail car": design_active(table2, actuators=[TAIL], method="hinf", **options)}
+               "H-inf, tail car": design_active(table2, actuators=[TAIL], method="hinf", **ideal)}
     realisable = design_active(table2, actuators=[TAIL], hardware=REALISABLE, meet_limits=True, **options)
 
     passive = buffeting_response(table2, field, [table2.U])
