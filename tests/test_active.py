@@ -249,7 +249,7 @@ def test_the_active_analysis_runs_on_the_base_install_without_slycot(tmp_path):
               "from trainss.harness.analyses import active_table2\n"
               f"rows = active_table2.run({str(tmp_path)!r}, fast=True)\n"
               "print('|'.join(f'{r.quantity}={r.value}' for r in rows if r.quantity.startswith('H-inf')))\n"
-              "print(all(r.agreement() != 'fail' for r in rows))\n")
+              "print(all(r.agreement != 'fail' for r in rows))\n")
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=900,
                           env={**os.environ, "OPENBLAS_NUM_THREADS": "1", "MPLBACKEND": "Agg"})
     assert done.returncode == 0, done.stderr[-2000:]
