@@ -37,13 +37,13 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-import bench_long_onsets  # noqa: E402
-import bench_long_trains as long_trains  # noqa: E402
+import bench_long_onsets
+import bench_long_trains as long_trains
 
-from trainss import TravellingForce, onsets, preset, steady_state  # noqa: E402
-from trainss.forcing import generalized_forces  # noqa: E402
-from trainss.model import assemble  # noqa: E402
-from trainss.solvers import DENSE_MAX_DOF, _bandwidths, _is_narrow_band, dynamic_stiffness  # noqa: E402
+from trainss import TravellingForce, onsets, preset, steady_state
+from trainss.forcing import generalized_forces
+from trainss.model import assemble
+from trainss.solvers import DENSE_MAX_DOF, _bandwidths, _is_narrow_band, dynamic_stiffness
 
 ONSETS_GOAL_S = 10.0
 EXPONENT_GOAL = 1.1

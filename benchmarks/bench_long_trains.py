@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 import time
 import tracemalloc
-from typing import Callable
+from collections.abc import Callable
 
 import control
 import numpy as np
@@ -22,8 +22,7 @@ import numpy as np
 from trainss import TravellingForce, generalized_forces, plant, preset, steady_state
 from trainss.model import assemble
 from trainss.response import paper_time_step
-from trainss.solvers import (DENSE_MAX_DOF, dynamic_stiffness, eigenvalues_near, harmonic_response,
-                             integrate)
+from trainss.solvers import DENSE_MAX_DOF, dynamic_stiffness, eigenvalues_near, harmonic_response, integrate
 
 WAVELENGTH = 30.0  # m: Part 2's lambda_E = 30 m case (Figs. 13-14)
 SPEEDS = (1.0, 100.0)  # m/s, force speeds V_E

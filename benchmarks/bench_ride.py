@@ -24,10 +24,10 @@ import time
 import numpy as np
 
 from trainss import BuffetingForce, TrackIrregularity, preset, ride_response, weighted_rms_from_psd
-from trainss.model import speed_model
-from trainss.statespace import output_names, plant
 from trainss._threads import one_blas_thread
-from trainss.ride import BuffetingSource, RIDE_OUTPUTS
+from trainss.model import speed_model
+from trainss.ride import RIDE_OUTPUTS, BuffetingSource
+from trainss.statespace import output_names, plant
 
 GOAL_S = 5.0
 

@@ -48,7 +48,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-import bench_long_trains as long_trains  # noqa: E402
+import bench_long_trains as long_trains
 
 MB = 1024.0**2
 GOALS = {"n1000_s": 2.0, "control_ratio_n200": 100.0, "exponent": 1.1, "n10000_bytes": 1024 * MB}
@@ -74,6 +74,7 @@ def _dispersion_rows() -> list[str]:
     import math
 
     import bench_dispersion
+
     from trainss import dispersion, preset
 
     r = bench_dispersion.measure()

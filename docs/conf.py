@@ -15,7 +15,7 @@ from pathlib import Path
 os.environ.setdefault("MPLBACKEND", "Agg")
 sys.path.insert(0, str(Path(__file__).parent / "_ext"))
 
-import trainss  # noqa: E402
+import trainss
 
 project = "trainss"
 author = "the trainss developers"

@@ -7,8 +7,17 @@ import control
 import numpy as np
 import pytest
 
-from trainss import (BuffetingForce, TravellingForce, buffeting_forces, design_active, lti_response, plant,
-                     preset, speed_model, steady_state)
+from trainss import (
+    BuffetingForce,
+    TravellingForce,
+    buffeting_forces,
+    design_active,
+    lti_response,
+    plant,
+    preset,
+    speed_model,
+    steady_state,
+)
 
 TWO_CARS = preset("sakuma2008-table2", n_cars=2)
 

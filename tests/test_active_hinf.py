@@ -14,12 +14,11 @@ import importlib.util
 import control
 import numpy as np
 import pytest
+from active_routes import hinf_closed_loop
 
 from trainss import design_active, preset
 from trainss.active.hinf import GeneralizedPlant, hinf_norm, hinf_synthesis, is_below
 from trainss.active.schedule import generalized_plant
-
-from active_routes import hinf_closed_loop
 
 HAS_SLYCOT = importlib.util.find_spec("slycot") is not None
 TABLE2 = preset("sakuma2008-table2")

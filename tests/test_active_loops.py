@@ -16,10 +16,10 @@ from trainss import Hardware, design_active, preset
 from trainss.active.certificate import certify
 from trainss.active.export import save_controller
 from trainss.active.loops import discretise
+from trainss.active.schedule import close, to_si
 from trainss.active.simulation import accelerating, simulate_schedule
 from trainss.active.statistics import loop_statistics
 from trainss.active.tuning import skyhook_controller
-from trainss.active.schedule import close, to_si
 from trainss.cli import main
 
 ONE_CAR = preset("sakuma2008-table2", n_cars=1)

@@ -21,16 +21,16 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import control  # noqa: E402
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
-from matplotlib.lines import Line2D  # noqa: E402
-from test_docstrings import PUBLIC  # noqa: E402
+import control
+import matplotlib.pyplot as plt
+import numpy as np
+import pytest
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from test_docstrings import PUBLIC
 
-import trainss  # noqa: E402
-from trainss import plots  # noqa: E402
+import trainss
+from trainss import plots
 
 FORCE_50 = trainss.TravellingForce(wavelength=50.0)
 FORCE_30 = trainss.TravellingForce(wavelength=30.0)

@@ -12,8 +12,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, example, given, settings
-from hypothesis import strategies as st
+from hypothesis import HealthCheck, example, given, settings, strategies as st
 
 import trainss.waves.dispersion_relation as dispersion_relation  # where bands solves its cells
 from trainss import TrainParameters, bands, dispersion, preset

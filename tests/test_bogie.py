@@ -14,9 +14,24 @@ import numpy as np
 import pytest
 import scipy.optimize
 
-from trainss import (BogieTrainParameters, BuffetingForce, InputError, TrainParameters, TravellingForce,
-                     eigen_loci, first_onset, lti_response, modes, onsets, plant, preset, simulate,
-                     speed_model, stability_map, steady_state)
+from trainss import (
+    BogieTrainParameters,
+    BuffetingForce,
+    InputError,
+    TrainParameters,
+    TravellingForce,
+    eigen_loci,
+    first_onset,
+    lti_response,
+    modes,
+    onsets,
+    plant,
+    preset,
+    simulate,
+    speed_model,
+    stability_map,
+    steady_state,
+)
 from trainss.model import assemble, bloch_blocks, coordinate_layout, force_input, track_input
 
 TUNNEL = dict(rho_f=1.23, tunnel_radius_ratio=2.24, C_N=0.00644, C_T=0.01288, C_b=0.157, f_t=0.8)

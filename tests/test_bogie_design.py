@@ -12,12 +12,23 @@ import math
 import control
 import numpy as np
 import pytest
-
 from test_bogie import as_bogie_train
 from test_design import _eq14_15_phasors
 
-from trainss import (BuffetingForce, InputError, TooLargeError, TrackIrregularity, TravellingForce,
-                     damper_problem, design_band, design_dampers, dispersion, plant, preset, ride_response)
+from trainss import (
+    BuffetingForce,
+    InputError,
+    TooLargeError,
+    TrackIrregularity,
+    TravellingForce,
+    damper_problem,
+    design_band,
+    design_dampers,
+    dispersion,
+    plant,
+    preset,
+    ride_response,
+)
 from trainss.cli import main
 from trainss.design import BOGIE_DAMPERS, DAMPERS
 from trainss.model import assemble, coordinate_layout

@@ -17,13 +17,22 @@ import numpy as np
 import pytest
 import scipy.linalg
 import scipy.optimize
-from hypothesis import given, settings
-from hypothesis import strategies as st
-
+from hypothesis import given, settings, strategies as st
 from test_bogie import as_bogie_train
 
-from trainss import (BogieTrainParameters, TravellingForce, bands, dispersion, modes, plant, preset,
-                     resonance_speeds, resonance_sweep, transmission, wave_loci, wavenumbers)
+from trainss import (
+    BogieTrainParameters,
+    TravellingForce,
+    bands,
+    dispersion,
+    plant,
+    preset,
+    resonance_speeds,
+    resonance_sweep,
+    transmission,
+    wave_loci,
+    wavenumbers,
+)
 from trainss.cli import main
 from trainss.model import assemble, bloch_blocks, coordinate_layout, speed_model
 from trainss.waves.dispersion_relation import _dispersion_from_blocks

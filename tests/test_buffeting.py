@@ -10,14 +10,26 @@ import pytest
 import scipy.integrate
 
 import trainss.buffeting.grids as buffeting_grids
-from trainss import (BuffetingForce, InputError, TooLargeError, TravellingForce, buffeting_forces, buffeting_response,
-                     comfort_quadrature, force_csd, generalized_forces, preset, response_csd, simulate_buffeting,
-                     steady_state, weighting_gain)
+from trainss import (
+    BuffetingForce,
+    InputError,
+    TooLargeError,
+    TravellingForce,
+    buffeting_forces,
+    buffeting_response,
+    comfort_quadrature,
+    force_csd,
+    generalized_forces,
+    preset,
+    response_csd,
+    simulate_buffeting,
+    steady_state,
+    weighting_gain,
+)
 from trainss._critical import eigensystem, unstable_count
 from trainss._integrals import integrate
 from trainss.model import assemble, first_order
-from trainss.solvers import harmonic_response
-from trainss.solvers import solve_block_tridiagonal, tridiagonal_blocks
+from trainss.solvers import harmonic_response, solve_block_tridiagonal, tridiagonal_blocks
 
 TABLE2 = preset("sakuma2008-table2")
 TABLE3 = preset("sakuma2008-table3")

@@ -15,8 +15,16 @@ import pytest
 import scipy.special
 
 import trainss.buffeting.grids as buffeting_grids
-from trainss import (BuffetingForce, InputError, InputTypeError, TooLargeError, buffeting_forces, buffeting_response,
-                     preset, simulate_buffeting)
+from trainss import (
+    BuffetingForce,
+    InputError,
+    InputTypeError,
+    TooLargeError,
+    buffeting_forces,
+    buffeting_response,
+    preset,
+    simulate_buffeting,
+)
 from trainss._limits import memory_limit_override
 from trainss.buffeting.spectra import GRID_CHANGE_WARNING
 from trainss.cli import main

@@ -8,15 +8,26 @@ import control
 import numpy as np
 import pytest
 import scipy.integrate
-
 import scipy.stats
 
 import trainss.comfort.en12299 as en12299_module
-from trainss import (LateralComfort, apply_weighting,
-                     en12299_comfort_class, en12299_lateral_comfort, en12299_lateral_comfort_from_psd,
-                     frequency_weighting, sperling_comfort_class, sperling_lateral_factor, sperling_wz,
-                     sperling_wz_sinusoid, wd_weighting, weighted_rms_from_psd, weighted_rms_from_signal,
-                     weighting_gain, weighting_response)
+from trainss import (
+    LateralComfort,
+    apply_weighting,
+    en12299_comfort_class,
+    en12299_lateral_comfort,
+    en12299_lateral_comfort_from_psd,
+    frequency_weighting,
+    sperling_comfort_class,
+    sperling_lateral_factor,
+    sperling_wz,
+    sperling_wz_sinusoid,
+    wd_weighting,
+    weighted_rms_from_psd,
+    weighted_rms_from_signal,
+    weighting_gain,
+    weighting_response,
+)
 from trainss.comfort import EN12299_COMFORT_SCALE, SPERLING_COMFORT_SCALE
 
 # ISO 2631-1:1997 Table 3, weighting factors x 1000 at the nominal one-third-octave frequencies.

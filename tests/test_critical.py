@@ -9,8 +9,16 @@ import numpy as np
 import pytest
 
 from trainss import first_onset, onsets, preset, speed_model, stability_map
-from trainss._critical import (INSTABILITY_RTOL, ZERO_RTOL, Pencil, first_onsets, long_first_onset,
-                               refine_divergence, refine_flutter, scan_first_onset)
+from trainss._critical import (
+    INSTABILITY_RTOL,
+    ZERO_RTOL,
+    Pencil,
+    first_onsets,
+    long_first_onset,
+    refine_divergence,
+    refine_flutter,
+    scan_first_onset,
+)
 from trainss.model import assemble, first_order
 from trainss.sweep import ONSET_CODES
 

@@ -9,8 +9,19 @@ import pytest
 import scipy.linalg
 import scipy.optimize
 
-from trainss import (DesignError, RunError, TooLargeError, TravellingForce, damper_locus, damper_problem,
-                     design_dampers, eigen_loci, pareto_front, plant, preset)
+from trainss import (
+    DesignError,
+    RunError,
+    TooLargeError,
+    TravellingForce,
+    damper_locus,
+    damper_problem,
+    design_dampers,
+    eigen_loci,
+    pareto_front,
+    plant,
+    preset,
+)
 from trainss.cli import main
 from trainss.model import assemble
 from trainss.solvers import harmonic_response

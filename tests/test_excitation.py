@@ -11,8 +11,16 @@ import pytest
 import scipy.integrate
 import scipy.stats
 
-from trainss import (BuffetingForce, buffeting_forces, buffeting_response, force_csd, preset,
-                     simulate_buffeting, transmission, weighting_gain)
+from trainss import (
+    BuffetingForce,
+    buffeting_forces,
+    buffeting_response,
+    force_csd,
+    preset,
+    simulate_buffeting,
+    transmission,
+    weighting_gain,
+)
 from trainss._integrals import integrate
 from trainss.buffeting.modal import mode_shares
 from trainss.model import assemble

@@ -8,8 +8,16 @@ import warnings
 import numpy as np
 import pytest
 
-from trainss import (InputError, InputTypeError, TrainParameters, apply_weighting, en12299_lateral_comfort, plant,
-                     preset, weighted_rms_from_signal)
+from trainss import (
+    InputError,
+    InputTypeError,
+    TrainParameters,
+    apply_weighting,
+    en12299_lateral_comfort,
+    plant,
+    preset,
+    weighted_rms_from_signal,
+)
 from trainss.cli import main
 
 TIMES = np.arange(0.0, 60.0, 0.01)

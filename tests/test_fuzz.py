@@ -18,8 +18,7 @@ import resource
 import control
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
+from hypothesis import HealthCheck, given, settings, strategies as st
 
 import trainss
 from trainss import BuffetingForce, InputError, TrainParameters, TravellingForce, preset

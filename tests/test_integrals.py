@@ -14,8 +14,17 @@ import control
 import numpy as np
 import pytest
 
-from trainss import (BuffetingForce, buffeting_response, lti_response, plant, preset, response_csd, sperling_wz,
-                     weighted_rms_from_psd, weighting_gain)
+from trainss import (
+    BuffetingForce,
+    buffeting_response,
+    lti_response,
+    plant,
+    preset,
+    response_csd,
+    sperling_wz,
+    weighted_rms_from_psd,
+    weighting_gain,
+)
 from trainss._integrals import SIMPSON_STEP_RATIO, half_grid, integrate, weights
 from trainss.comfort import SPERLING_WZ_CONSTANT, sperling_lateral_factor
 

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import trainss.sweep as sweep_module
-from trainss import TooLargeError, TrainParameters, modes, preset, stability_map, steady_state, TravellingForce
+from trainss import TooLargeError, TrainParameters, modes, preset, stability_map
 from trainss.cli import main
 
 ALL_RANGES = [  # every command option parsed as START:STOP:STEP

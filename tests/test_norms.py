@@ -1,6 +1,5 @@
 import importlib.util
 import math
-
 import warnings
 
 import control
@@ -8,8 +7,7 @@ import numpy as np
 import pytest
 import scipy.integrate
 import scipy.linalg
-from hypothesis import given, settings
-from hypothesis import strategies as st
+from hypothesis import given, settings, strategies as st
 
 from trainss import h2_norm, plant, preset
 

@@ -8,12 +8,10 @@ import math
 import re
 import textwrap
 import uuid
-from pathlib import Path
 
 import pytest
 
-from trainss.cli import main
-from trainss.cli import reproduce as cli_reproduce
+from trainss.cli import main, reproduce as cli_reproduce
 from trainss.harness.report import KINDS, PAPER_NOTES, VERDICTS, Check, printed_tolerance
 from trainss.harness.reproduce import AGREEMENTS, KNOWN_LIMITS, find_analyses, reproduce
 

@@ -8,8 +8,15 @@ import numpy as np
 import pytest
 import scipy.integrate
 
-from trainss import (TravellingForce, generalized_forces, preset, resonance_speeds, resonance_sweep, simulate,
-                     steady_state)
+from trainss import (
+    TravellingForce,
+    generalized_forces,
+    preset,
+    resonance_speeds,
+    resonance_sweep,
+    simulate,
+    steady_state,
+)
 from trainss.cli import main as cli_main
 from trainss.model import assemble
 from trainss.response import paper_time_step

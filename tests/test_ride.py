@@ -12,8 +12,19 @@ import control
 import numpy as np
 import pytest
 
-from trainss import (BuffetingForce, InputError, InputTypeError, TrackIrregularity, buffeting_forces,
-                     buffeting_response, lti_response, plant, preset, ride_response, weighting_gain)
+from trainss import (
+    BuffetingForce,
+    InputError,
+    InputTypeError,
+    TrackIrregularity,
+    buffeting_forces,
+    buffeting_response,
+    lti_response,
+    plant,
+    preset,
+    ride_response,
+    weighting_gain,
+)
 from trainss._integrals import integrate
 from trainss.model import assemble, coordinate_layout, track_input
 from trainss.ride import COMBINED, BuffetingSource, RandomSource

@@ -10,10 +10,16 @@ import pytest
 import scipy.linalg
 
 from trainss import TravellingForce, dispersion, modes, plant, preset, simulate
-from trainss.response import BANDED_SIMULATION_CARS
 from trainss.model import assemble, bloch_blocks
-from trainss.solvers import (DENSE_MAX_DOF, dynamic_stiffness, eigenvalues_near, harmonic_response,
-                             integrate, integrate_sinusoidal)
+from trainss.response import BANDED_SIMULATION_CARS
+from trainss.solvers import (
+    DENSE_MAX_DOF,
+    dynamic_stiffness,
+    eigenvalues_near,
+    harmonic_response,
+    integrate,
+    integrate_sinusoidal,
+)
 
 
 def _air_train(n_cars: int):

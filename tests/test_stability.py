@@ -10,9 +10,9 @@ import pytest
 
 matplotlib.use("Agg")
 
-from trainss import eigen_loci, first_onset, modes, onsets, preset, wave_loci  # noqa: E402
-from trainss.model import assemble, first_order  # noqa: E402
-from trainss.stability import Onset  # noqa: E402
+from trainss import eigen_loci, first_onset, modes, onsets, preset, wave_loci
+from trainss.model import assemble, first_order
+from trainss.stability import Onset
 
 TABLE1_AIR = preset("sakuma2008-table1-air")
 

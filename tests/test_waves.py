@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from trainss import (bands, dispersion, preset, transmission, wave_loci, wavenumbers)
+from trainss import bands, dispersion, preset, transmission, wave_loci, wavenumbers
 from trainss.cli import main
 from trainss.model import assemble
 

@@ -8,32 +8,77 @@ harness, the figures) stays importable from its module: ``trainss.solvers``,
 ``trainss.statespace``, ``trainss.plots``, ``trainss.harness``, ...
 """
 
-from .errors import DesignError, InputError, InputTypeError, RunError, TooLargeError
-from .parameters import BogieTrainParameters, DimensionlessGroups, TrainParameters, UnknownParameterError
-from .parameter_sets import paper_k0, preset, presets
-from .model import SpeedModel, TrainMatrices, assemble, first_order, speed_model
-from .statespace import PlantScale, plant, plants
-from .stability import EigenLoci, Modes, Onset, eigen_loci, first_onset, modes, onsets
-from .norms import h2_norm
-from .waves import (Band, Bands, Dispersion, WaveLoci, WaveOnset, Wavenumbers, bands, dispersion, wave_loci,
-                    wavenumbers)
-from .forcing import ForceAmplitudes, TravellingForce, force_amplitudes, force_zero_wavelengths, generalized_forces
-from .response import (CriticalSpeeds, ModeShapes, ResonanceSpeeds, ResonanceSweep, SteadyState, Transmission,
-                       critical_speeds, resonance_speeds, resonance_sweep, simulate, steady_state, transmission)
-from .comfort import (LateralComfort, SpectralLateralComfort, apply_weighting, en12299_comfort_class,
-                      en12299_lateral_comfort, en12299_lateral_comfort_from_psd, frequency_weighting,
-                      sperling_comfort_class, sperling_lateral_factor, sperling_wz, sperling_wz_sinusoid, wd_weighting,
-                      weighted_rms_from_psd, weighted_rms_from_signal, weighting_gain, weighting_response)
-from .buffeting import (BuffetingForce, BuffetingResponse, BuffetingSimulation, ComfortQuadrature, buffeting_forces,
-                        buffeting_response, comfort_quadrature, default_positions, force_csd, response_csd,
-                        simulate_buffeting)
-from .lti import LTIResponse, lti_response
-from .track import TrackIrregularity
-from .ride import RideResponse, ride_response
-from .sweep import stability_map
-from .design import (DamperDesign, DamperProblem, ParetoFront, Verification, damper_locus,
-                     damper_problem, design_band, design_dampers, pareto_front, verify_design)
 from .active import ActiveDesign, Hardware, design_active, simulate_schedule
+from .buffeting import (
+    BuffetingForce,
+    BuffetingResponse,
+    BuffetingSimulation,
+    ComfortQuadrature,
+    buffeting_forces,
+    buffeting_response,
+    comfort_quadrature,
+    default_positions,
+    force_csd,
+    response_csd,
+    simulate_buffeting,
+)
+from .comfort import (
+    LateralComfort,
+    SpectralLateralComfort,
+    apply_weighting,
+    en12299_comfort_class,
+    en12299_lateral_comfort,
+    en12299_lateral_comfort_from_psd,
+    frequency_weighting,
+    sperling_comfort_class,
+    sperling_lateral_factor,
+    sperling_wz,
+    sperling_wz_sinusoid,
+    wd_weighting,
+    weighted_rms_from_psd,
+    weighted_rms_from_signal,
+    weighting_gain,
+    weighting_response,
+)
+from .design import (
+    DamperDesign,
+    DamperProblem,
+    ParetoFront,
+    Verification,
+    damper_locus,
+    damper_problem,
+    design_band,
+    design_dampers,
+    pareto_front,
+    verify_design,
+)
+from .errors import DesignError, InputError, InputTypeError, RunError, TooLargeError
+from .forcing import ForceAmplitudes, TravellingForce, force_amplitudes, force_zero_wavelengths, generalized_forces
+from .lti import LTIResponse, lti_response
+from .model import SpeedModel, TrainMatrices, assemble, first_order, speed_model
+from .norms import h2_norm
+from .parameter_sets import paper_k0, preset, presets
+from .parameters import BogieTrainParameters, DimensionlessGroups, TrainParameters, UnknownParameterError
+from .response import (
+    CriticalSpeeds as CriticalSpeeds,
+    ModeShapes,
+    ResonanceSpeeds,
+    ResonanceSweep,
+    SteadyState,
+    Transmission,
+    critical_speeds as critical_speeds,
+    resonance_speeds,
+    resonance_sweep,
+    simulate,
+    steady_state,
+    transmission,
+)
+from .ride import RideResponse, ride_response
+from .stability import EigenLoci, Modes, Onset, eigen_loci, first_onset, modes, onsets
+from .statespace import PlantScale, plant, plants
+from .sweep import stability_map
+from .track import TrackIrregularity
+from .waves import Band, Bands, Dispersion, WaveLoci, Wavenumbers, WaveOnset, bands, dispersion, wave_loci, wavenumbers
 
 __all__ = [
     # errors

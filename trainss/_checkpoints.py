@@ -30,8 +30,9 @@ import secrets
 import socket
 import warnings
 import zipfile
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -206,7 +207,7 @@ class OutputLock:
         return (f"{record.get('program', 'trainss')}, pid {record['pid']} on {record['host']}, "
                 f"started {record.get('started', '?')}")
 
-    def acquire(self) -> "OutputLock":
+    def acquire(self) -> OutputLock:
         for _ in range(3):
             try:
                 fd = os.open(self.path, os.O_CREAT | os.O_EXCL | os.O_WRONLY | _NO_FOLLOW, 0o644)
@@ -268,7 +269,7 @@ class OutputLock:
         if record is not None and record["token"] == self.record["token"]:
             self.path.unlink(missing_ok=True)
 
-    def __enter__(self) -> "OutputLock":
+    def __enter__(self) -> OutputLock:
         return self.acquire()
 
     def __exit__(self, *exc) -> None:

@@ -30,7 +30,8 @@ groups are checked by `trainss.model.resolve_terms`, the model's own list.
 from __future__ import annotations
 
 import math
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 

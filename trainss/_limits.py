@@ -25,7 +25,7 @@ from __future__ import annotations
 import contextlib
 import math
 import os
-from typing import Iterator
+from collections.abc import Iterator
 
 from .errors import InputError, TooLargeError
 

@@ -24,7 +24,7 @@ import select
 import signal
 import threading
 import time
-from typing import Iterator
+from collections.abc import Iterator
 
 SINGLE_THREAD_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 

@@ -24,7 +24,8 @@ from __future__ import annotations
 
 import functools
 import threading
-from typing import Callable, TypeVar
+from collections.abc import Callable
+from typing import TypeVar
 
 from threadpoolctl import ThreadpoolController
 
@@ -59,7 +60,7 @@ class _Limited:
     which matters around the eigen-solve of a small train (tens of microseconds).
     """
 
-    __slots__ = ("threads", "before", "limiter")
+    __slots__ = ("before", "limiter", "threads")
 
     def __init__(self, threads: int):
         self.threads = threads

@@ -16,7 +16,7 @@ bug in trainss and exits with status 1 and its traceback.
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 __all__ = ["InputError", "InputTypeError", "TooLargeError", "RunError", "DesignError"]
 

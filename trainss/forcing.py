@@ -103,7 +103,7 @@ class TravellingForce:
         """True when wavelength, speed and frequency are all set."""
         return None not in (self.wavelength, self.speed, self.frequency)
 
-    def resolve(self, params: TrainParameters) -> "TravellingForce":
+    def resolve(self, params: TrainParameters) -> TravellingForce:
         """A copy with wavelength, speed and frequency all set.
 
         Raises ``ValueError`` naming the field when the given values are

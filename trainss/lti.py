@@ -15,12 +15,12 @@ from typing import Any
 import control
 import numpy as np
 
-from .errors import InputError, InputTypeError
 from ._checks import increasing_grid
 from ._critical import eigensystem, system_all_decaying
 from ._integrals import half_grid, integrate
 from ._threads import one_blas_thread
 from .buffeting import BuffetingForce, force_csd
+from .errors import InputError, InputTypeError
 from .parameters import TrainParameters
 
 __all__ = ["LTIResponse", "lti_response"]

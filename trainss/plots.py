@@ -24,7 +24,6 @@ required; it returns the same kind of object.
 from ._checks import car_index, one_of, positive_int, real_points
 from ._validity import CLEARANCE, OUTSIDE
 from .comfort import EN12299_COMFORT_SCALE, SPERLING_COMFORT_SCALE, weighting_gain
-
 from .errors import InputError, InputTypeError
 
 __all__: list[str] = []
@@ -590,7 +589,7 @@ def plot_stability_map(ds, *, variable: str = "max_real_part", ax=None):
         names = [n for n in ds.data_vars if "mode" not in ds[n].dims]
         raise InputError(f"variable = {variable!r} is not a map variable; choose from {names}")
     data = ds[variable]
-    data = data.isel({d: 0 for d in data.dims[2:]})
+    data = data.isel(dict.fromkeys(data.dims[2:], 0))
     grid, before = _panels(ax, 1, figsize=(6.4, 4.4))
     ax = grid[0, 0]
     label = lambda name: f"{name} [{ds[name].attrs.get('units', '')}]"  # noqa: E731

@@ -23,8 +23,9 @@ import abc
 import functools
 import math
 import types
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, Iterable, Mapping
+from typing import Any, ClassVar
 
 import control
 import numpy as np
@@ -34,13 +35,20 @@ from ._arguments import check_params
 from ._checks import force_speeds, increasing_grid, one_of, real_scalar
 from ._critical import all_decaying, eigensystem
 from ._integrals import half_grid, integrate
-from ._limits import (BUFFETING_GRID_POINTS, BUFFETING_PSD_VALUES, dense_state_bytes, require_count,
-                      require_memory)
+from ._limits import BUFFETING_GRID_POINTS, BUFFETING_PSD_VALUES, dense_state_bytes, require_count, require_memory
 from ._threads import one_blas_thread
 from ._validity import speed_warning, tunnel_clearance, validity_warning
 from .buffeting import BuffetingForce, force_csd
-from .comfort import (SPERLING_METHODS, SPERLING_RESOLUTION_HZ, en12299_comfort_class, en12299_lateral_comfort_from_psd,
-                      sperling_comfort_class, sperling_wz, wd_weighting, weighted_rms_from_psd)
+from .comfort import (
+    SPERLING_METHODS,
+    SPERLING_RESOLUTION_HZ,
+    en12299_comfort_class,
+    en12299_lateral_comfort_from_psd,
+    sperling_comfort_class,
+    sperling_wz,
+    wd_weighting,
+    weighted_rms_from_psd,
+)
 from .errors import InputError, InputTypeError
 from .model import coordinate_layout, speed_model
 from .parameters import TrainParameters

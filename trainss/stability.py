@@ -21,8 +21,9 @@ from __future__ import annotations
 
 import math
 import warnings
+from collections.abc import Iterable
 from dataclasses import dataclass, field
-from typing import Any, Iterable
+from typing import Any
 
 import numpy as np
 import scipy.optimize
@@ -32,7 +33,7 @@ from ._checks import monotonic_grid, parameter_field, speed_scan
 from ._critical import eigensystem, first_loss, losses, resolution_warning, stability_verdict, unstable_count
 from ._limits import locus_bytes, require_memory
 from ._threads import one_blas_thread
-from .errors import InputError, InputTypeError
+from .errors import InputError
 from .model import TERM_GROUPS, assemble, coordinate_layout, first_order, resolve_terms, speed_model
 from .parameters import TrainParameters
 from .plots import plot_eigen_loci, plot_root_locus

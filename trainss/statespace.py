@@ -15,8 +15,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
-from typing import Any, Iterable, Mapping
+from typing import Any
 
 import control
 import numpy as np
@@ -28,8 +29,17 @@ from ._checks import car_list, one_of, real_points, real_scalar
 from .comfort import wd_weighting
 from .errors import InputError, InputTypeError
 from .forcing import TravellingForce, generalized_forces
-from .model import (CoordinateLayout, SpeedModel, TrainMatrices, assemble, coordinate_layout, first_order,
-                    force_input, speed_model, track_input)
+from .model import (
+    CoordinateLayout,
+    SpeedModel,
+    TrainMatrices,
+    assemble,
+    coordinate_layout,
+    first_order,
+    force_input,
+    speed_model,
+    track_input,
+)
 from .parameters import BogieTrainParameters, TrainParameters
 
 __all__ = ["plant", "plants", "plant_from_matrices", "state_names", "input_names", "output_names",
@@ -87,7 +97,7 @@ class PlantScale:
                                                          low=0.0, low_open=True))
 
     @classmethod
-    def from_value(cls, scale: "PlantScale | Mapping[str, float] | None") -> "PlantScale":
+    def from_value(cls, scale: PlantScale | Mapping[str, float] | None) -> PlantScale:
         """A `PlantScale` from itself, a mapping of its fields or None.
 
         Parameters
@@ -283,7 +293,7 @@ def _output_cars(argument: str, value: Iterable[int] | Mapping[str, Iterable[int
     """The cars of each output group, from one list for all or a mapping per group."""
     if not isinstance(value, Mapping):
         cars = car_list(argument, value, n_cars)
-        return {group: cars for group in groups}
+        return dict.fromkeys(groups, cars)
     unknown = sorted(set(value) - set(groups))
     if unknown:
         raise InputError(f"{argument} names group(s) {unknown} that are not among the outputs {groups}")

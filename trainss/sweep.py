@@ -32,19 +32,32 @@ import logging
 import math
 import os
 import warnings
+from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import Any, Iterable, Mapping
+from typing import Any
 
 import numpy as np
 
 from ._arguments import check_params
-from ._checkpoints import (Checkpoints, OutputLock, describe_differences, fingerprint_of, remove_stale_temporaries,
-                           temporary_path)
+from ._checkpoints import (
+    Checkpoints,
+    OutputLock,
+    describe_differences,
+    fingerprint_of,
+    remove_stale_temporaries,
+    temporary_path,
+)
 from ._checks import monotonic_grid, parameter_field, positive_int, speed_scan
 from ._critical import first_onsets, unstable_count
 from ._limits import require_memory, stability_map_bytes
-from ._processes import (exit_with_parent, fresh_context, single_threaded_children, terminate_as_interrupt,
-                         terminate_workers, worker_deaths)
+from ._processes import (
+    exit_with_parent,
+    fresh_context,
+    single_threaded_children,
+    terminate_as_interrupt,
+    terminate_workers,
+    worker_deaths,
+)
 from ._threads import one_blas_thread
 from .errors import InputError, InputTypeError, RunError
 from .model import coordinate_layout, resolve_terms, speed_model
@@ -430,7 +443,7 @@ def _finished_map(out: Path, description: dict[str, Any]):
 
     try:
         finished = xr.load_dataset(out, engine="scipy")
-    except Exception as exc:  # noqa: BLE001 - any unreadable file is recomputed, whatever the reader raises
+    except Exception as exc:
         warnings.warn(f"{out} is damaged or not a netCDF-3 map ({type(exc).__name__}); it is computed "
                       "again from the checkpoints and replaced", RuntimeWarning, stacklevel=3)
         return None

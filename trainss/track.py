@@ -27,8 +27,15 @@ import numpy as np
 import scipy.optimize
 
 from ._arguments import check_params
-from ._checks import (equally_spaced_times, increasing_grid, nonnegative_values, one_of, positive_int, real_points,
-                      real_scalar)
+from ._checks import (
+    equally_spaced_times,
+    increasing_grid,
+    nonnegative_values,
+    one_of,
+    positive_int,
+    real_points,
+    real_scalar,
+)
 from ._limits import BUFFETING_RECORD_VALUES, MAX_PHASE, require_count
 from .errors import InputError, InputTypeError
 from .model import coordinate_layout
@@ -141,7 +148,7 @@ class TrackIrregularity:
 
     @classmethod
     def from_table(cls, x: Any, psd: Any, *, x_kind: str = "wavenumber", per: str = "wavenumber",
-                   two_sided: bool = False, wavelengths_m: tuple | None = None) -> "TrackIrregularity":
+                   two_sided: bool = False, wavelengths_m: tuple | None = None) -> TrackIrregularity:
         """A field from a tabulated spatial PSD in any common convention.
 
         Parameters
@@ -528,7 +535,7 @@ class TrackIrregularity:
         factor = self.input_factor(params, f_hz)
         return factor @ np.conj(factor.transpose(0, 2, 1))
 
-    def realisation(self, params: TrainParameters, timepts: Any, *, seed: int = 0) -> "TrackRealisation":
+    def realisation(self, params: TrainParameters, timepts: Any, *, seed: int = 0) -> TrackRealisation:
         """A seeded sample of the plant's track inputs in time.
 
         The spectral representation on a spatial FFT grid: eta(s) = Re sum_k

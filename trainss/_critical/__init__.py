@@ -31,12 +31,48 @@ underscore):
 
 from __future__ import annotations
 
-from .tolerance import (INSTABILITY_RTOL, SYSTEM_RTOL, ZERO_RTOL, all_decaying, decaying_mask, eigensystem,
-                        eigenvalue_resolution, is_oscillatory, marginal_mask, resolution_warning, spectral_scale,
-                        stability_verdict, system_all_decaying, system_decaying_mask, unstable_count, unstable_mask)
-from .pencil import Crossing, Pencil, refine_divergence, refine_eigenvalue, refine_flutter
-from .stiffness_roots import DENSE_CHECK_STATES, divergence_speeds, start_speed
-from .onset_scan import BISECTION_ATOL, BISECTION_RTOL, CHECK_HUMPS, FirstOnset, scan_first_onset
-from .continuation import first_onset, first_onsets
-from .grid_losses import Loss, losses
-from .long_trains import DENSE_ONSET_STATES, PREDICTOR_CARS, first_loss, long_first_onset
+from .continuation import first_onset as first_onset, first_onsets as first_onsets
+from .grid_losses import Loss as Loss, losses as losses
+from .long_trains import (
+    DENSE_ONSET_STATES as DENSE_ONSET_STATES,
+    PREDICTOR_CARS as PREDICTOR_CARS,
+    first_loss as first_loss,
+    long_first_onset as long_first_onset,
+)
+from .onset_scan import (
+    BISECTION_ATOL as BISECTION_ATOL,
+    BISECTION_RTOL as BISECTION_RTOL,
+    CHECK_HUMPS as CHECK_HUMPS,
+    FirstOnset as FirstOnset,
+    scan_first_onset as scan_first_onset,
+)
+from .pencil import (
+    Crossing as Crossing,
+    Pencil as Pencil,
+    refine_divergence as refine_divergence,
+    refine_eigenvalue as refine_eigenvalue,
+    refine_flutter as refine_flutter,
+)
+from .stiffness_roots import (
+    DENSE_CHECK_STATES as DENSE_CHECK_STATES,
+    divergence_speeds as divergence_speeds,
+    start_speed as start_speed,
+)
+from .tolerance import (
+    INSTABILITY_RTOL as INSTABILITY_RTOL,
+    SYSTEM_RTOL as SYSTEM_RTOL,
+    ZERO_RTOL as ZERO_RTOL,
+    all_decaying as all_decaying,
+    decaying_mask as decaying_mask,
+    eigensystem as eigensystem,
+    eigenvalue_resolution as eigenvalue_resolution,
+    is_oscillatory as is_oscillatory,
+    marginal_mask as marginal_mask,
+    resolution_warning as resolution_warning,
+    spectral_scale as spectral_scale,
+    stability_verdict as stability_verdict,
+    system_all_decaying as system_all_decaying,
+    system_decaying_mask as system_decaying_mask,
+    unstable_count as unstable_count,
+    unstable_mask as unstable_mask,
+)

@@ -4,18 +4,26 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import replace
-from typing import Sequence
 
 import numpy as np
 
 from .._threads import one_blas_thread
 from ..errors import InputError
 from ..model import SpeedModel
-from .tolerance import ZERO_RTOL, eigensystem, spectral_scale, unstable_count
+from .onset_scan import (
+    FirstOnset,
+    Spectra,
+    crossings_below,
+    from_start,
+    located,
+    scan,
+    scan_first_onset,
+    unstable_at_start,
+)
 from .pencil import Crossing, Pencil, refine_divergence, refine_flutter
-from .onset_scan import (FirstOnset, Spectra, crossings_below, from_start, located, scan, scan_first_onset,
-                         unstable_at_start)
+from .tolerance import ZERO_RTOL, eigensystem, spectral_scale, unstable_count
 
 
 # ---- continuation from a neighbouring train -------------------------------------------------

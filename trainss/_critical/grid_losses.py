@@ -8,10 +8,10 @@ import numpy as np
 
 from .._threads import one_blas_thread
 from ..model import SpeedModel
-from .tolerance import ZERO_RTOL, eigensystem, is_oscillatory, spectral_scale, unstable_count, unstable_mask
+from .onset_scan import BISECTION_ATOL, BISECTION_RTOL
 from .pencil import Crossing, Pencil, refine_eigenvalue, refine_flutter
 from .stiffness_roots import divergence_speeds, start_speed
-from .onset_scan import BISECTION_ATOL, BISECTION_RTOL
+from .tolerance import ZERO_RTOL, eigensystem, is_oscillatory, spectral_scale, unstable_count, unstable_mask
 
 
 # ---- every loss of stability on a grid (``onsets``) --------------------------------------------

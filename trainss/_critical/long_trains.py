@@ -13,12 +13,11 @@ from .._threads import one_blas_thread
 from ..model import SpeedModel, bloch_blocks, speed_model
 from ..parameters import BogieTrainParameters
 from ..solvers import eigenvalues_near
-from .tolerance import ZERO_RTOL, spectral_scale, unstable_count, unstable_mask
+from .grid_losses import Loss, bisected_losses, loss_past, unstable_loss
+from .onset_scan import FirstOnset, crossing_from, scan_first_onset
 from .pencil import Pencil, refine_eigenvalue
 from .stiffness_roots import DENSE_CHECK_STATES, start_speed
-from .onset_scan import FirstOnset, crossing_from, scan_first_onset
-from .grid_losses import Loss, bisected_losses, loss_past, unstable_loss
-
+from .tolerance import ZERO_RTOL, spectral_scale, unstable_count, unstable_mask
 
 # ---- long trains: shift-invert where the critical modes are predicted --------------------------
 #: The short train whose dense spectrum predicts the long train's critical modes: its end-car

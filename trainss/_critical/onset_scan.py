@@ -3,16 +3,16 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
-from typing import Sequence
 
 import numpy as np
 
 from .._threads import one_blas_thread
 from ..model import SpeedModel
-from .tolerance import ZERO_RTOL, eigensystem, is_oscillatory, spectral_scale, unstable_count, unstable_mask
 from .pencil import Crossing, Pencil, refine_divergence, refine_flutter
 from .stiffness_roots import divergence_speeds, start_speed
+from .tolerance import ZERO_RTOL, eigensystem, is_oscillatory, spectral_scale, unstable_count, unstable_mask
 
 
 # ---- the first onset on a speed grid ----------------------------------------------------------

@@ -12,7 +12,6 @@ from .._threads import blas_threads_for
 from ..errors import InputError
 from ..model import SpeedModel, speed_model
 
-
 # ---- the one instability tolerance ---------------------------------------------------------
 #: An eigenvalue s (1/s) is unstable when Re s > INSTABILITY_RTOL * scale, where scale is
 #: max(1 1/s, max |s|) over the spectrum. The eigen-solve's round-off on a simple eigenvalue

@@ -19,12 +19,12 @@ One module per job (docs/active.md):
 - `design`: `design_active` and its result `ActiveDesign`.
 """
 
+from .design import METHODS, ActiveDesign, design_active
+from .export import save_controller
 from .layout import DEFAULT_SENSOR_NOISE
 from .loops import Hardware
 from .schedule import Schedule
-from .design import METHODS, ActiveDesign, design_active
 from .simulation import simulate_schedule
-from .export import save_controller
 
 __all__ = ["METHODS", "ActiveDesign", "design_active", "DEFAULT_SENSOR_NOISE", "Hardware", "Schedule",
            "simulate_schedule", "save_controller"]

@@ -36,27 +36,28 @@ import dataclasses
 import itertools
 import math
 import pathlib
+from collections.abc import Iterable
 from dataclasses import dataclass, field as dataclass_field
-from typing import Any, Iterable
+from typing import Any
 
 import control
 import numpy as np
 
-from ..errors import InputError
-from .._critical import eigensystem, is_oscillatory
 from .._arguments import check_instance, check_paper_car
-from .._limits import MAX_ACTIVE_STATES, MAX_CHECK_SPEEDS, require_at_most
 from .._checks import increasing_grid, one_of, real_points, real_scalar
+from .._critical import eigensystem, is_oscillatory
+from .._limits import MAX_ACTIVE_STATES, MAX_CHECK_SPEEDS, require_at_most
 from ..buffeting import BuffetingForce
+from ..errors import InputError
 from ..lti import lti_response
 from ..model import speed_model
 from ..parameters import LARGEST_MAGNITUDE, TrainParameters
 from ..plots import plot_active_design, plot_active_robustness
-from ..statespace import FLOOR_POINTS, output_names, plant
 from ..stability import onsets
+from ..statespace import FLOOR_POINTS, output_names, plant
 from .certificate import Certificate, certify
-from .export import save_controller
 from .disturbance import disturbance_model
+from .export import save_controller
 from .layout import DESIGN_SCALE, Layout, Weights, cars, sensor_noise as noise_densities, weight
 from .loops import Hardware, PlantPolynomial, applied, decays, loop_plant
 from .lqg import noise_intensity
@@ -413,7 +414,7 @@ class ActiveDesign:
         omega = real_points("omega", omega, low=0.0, unit="rad/s")
         return loop_response(self.schedule, real_scalar("U", U, low=0.0, high=1e30, unit="m/s"), at, omega)
 
-    def save_controller(self, path) -> "pathlib.Path":
+    def save_controller(self, path) -> pathlib.Path:
         """Write the controllers and plants per speed to a `.mat` file.
 
         See `trainss.active.export.save_controller`.

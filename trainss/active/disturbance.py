@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InputError
 from ..buffeting import BuffetingForce, force_csd
+from ..errors import InputError
 from ..parameters import TrainParameters
 from .layout import DESIGN_SCALE
 

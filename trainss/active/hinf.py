@@ -29,8 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from ..errors import InputError
 from .._critical import eigensystem
+from ..errors import InputError
 from .loops import decays
 
 __all__ = []

@@ -8,14 +8,15 @@ design; every other module of `trainss.active` asks it for them.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Any, Iterable
+from typing import Any
 
 import numpy as np
 
 from .._arguments import check_instance
-from ..errors import InputError
 from .._checks import car_list, real_scalar
+from ..errors import InputError
 from ..statespace import FLOOR_POINTS, PlantScale, input_names
 
 __all__ = ["DEFAULT_SENSOR_NOISE"]

@@ -21,17 +21,18 @@ Controlled Systems*, sect. 2.3).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import control
 import numpy as np
 import scipy.linalg
 
 from .._arguments import check_instance
-from ..errors import InputError, RunError
 from .._checks import positive_int, real_scalar
 from .._critical import eigensystem, system_all_decaying
+from ..errors import InputError, RunError
 
 __all__ = ["Hardware"]
 
@@ -327,7 +328,7 @@ class PlantPolynomial:
     template: LoopPlant
 
     @classmethod
-    def from_builder(cls, build: Callable[[float], LoopPlant], span: float) -> "PlantPolynomial":
+    def from_builder(cls, build: Callable[[float], LoopPlant], span: float) -> PlantPolynomial:
         """Interpolate ``build(U)`` at U = 0, span / 2 and span; check at 0.3 span."""
         nodes = np.array([0.0, 0.5 * span, span])
         plants = [build(float(U)) for U in nodes]

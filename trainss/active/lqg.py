@@ -16,8 +16,8 @@ import control
 import numpy as np
 import scipy.linalg
 
-from ..errors import InputError
 from .._critical import eigensystem, system_decaying_mask
+from ..errors import InputError
 from .design_model import DesignModel, SampledModel
 from .layout import DESIGN_SCALE, Layout, Weights
 

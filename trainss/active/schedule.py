@@ -21,16 +21,17 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Any, Iterable
+from typing import Any
 
 import control
 import numpy as np
 import scipy.linalg
 
-from ..errors import InputError
-from .._critical import eigensystem
 from .._checks import real_scalar
+from .._critical import eigensystem
+from ..errors import InputError
 from ..model import SpeedModel
 from ..statespace import plant
 from .design_model import DesignModel, design_model, sampled_model

@@ -21,7 +21,6 @@ N / dt).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -29,9 +28,9 @@ import numpy as np
 import scipy.interpolate
 import scipy.linalg
 
-from ..errors import InputError
 from .._checks import equally_spaced_times, positive_int, real_scalar
 from ..buffeting import buffeting_forces, force_csd
+from ..errors import InputError
 from .layout import DESIGN_SCALE
 from .loops import discretise
 from .lqg import noise_intensity

@@ -26,8 +26,8 @@ import math
 
 import numpy as np
 
-from ..errors import InputError
 from ..buffeting import BuffetingForce, force_csd
+from ..errors import InputError
 from ..parameters import TrainParameters
 from .layout import DESIGN_SCALE
 from .lqg import noise_intensity

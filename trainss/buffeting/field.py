@@ -12,15 +12,16 @@ car, and the checks that keep it within double range at a train;
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
-from ..errors import InputError, InputTypeError
 from .._arguments import check_params
 from .._checks import increasing_grid, nonnegative_values, real_scalar
 from .._limits import MAX_PHASE
+from ..errors import InputError, InputTypeError
 from ..forcing import DEFAULT_SPEED_RATIO, DEFAULT_STROUHAL
 from ..parameters import LARGEST_MAGNITUDE, TrainParameters
 
@@ -245,7 +246,7 @@ class BuffetingForce:
 
     @classmethod
     def from_car_forces(cls, params: TrainParameters, f_hz: Any, car_psd: Any, *,
-                        neighbour_coherence: Any = None, **fields: Any) -> "BuffetingForce":
+                        neighbour_coherence: Any = None, **fields: Any) -> BuffetingForce:
         """The field whose cars feel measured side-force spectra.
 
         Car j's side force Fy_j = int F dx over the car has the PSD

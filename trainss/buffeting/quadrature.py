@@ -8,16 +8,17 @@ on (`trainss.design_dampers`).
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
-from typing import Any, Iterable, Mapping
+from typing import Any
 
 import numpy as np
 
-from ..errors import InputError, InputTypeError
 from .._arguments import check_paper_car
 from .._checks import increasing_grid, real_scalar
 from .._integrals import weights as quadrature_weights
 from ..comfort import wd_weighting
+from ..errors import InputError, InputTypeError
 from ..model import assemble
 from ..parameters import TrainParameters
 from ..solvers import solve_block_tridiagonal

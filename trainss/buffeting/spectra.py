@@ -13,23 +13,40 @@ field H S_ff H^H. `BuffetingResponse` holds the result.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
-from typing import Any, Iterable, Mapping
+from typing import Any
 
 import control
 import numpy as np
 
-from ..errors import InputError, InputTypeError, TooLargeError
 from .._arguments import check_paper_car
 from .._checks import force_speeds, one_of, real_points, real_scalar
 from .._integrals import half_grid, integrate
+from .._limits import (
+    BUFFETING_CHUNK_POINTS,
+    BUFFETING_PSD_VALUES,
+    CORCOS_MAX_CARS,
+    banded_bytes,
+    buffeting_bytes,
+    buffeting_result_bytes,
+    require_cars,
+    require_memory,
+)
 from .._threads import one_blas_thread
-from .._limits import (BUFFETING_CHUNK_POINTS, BUFFETING_PSD_VALUES, CORCOS_MAX_CARS, banded_bytes, buffeting_bytes,
-                       buffeting_result_bytes, require_cars, require_memory)
 from .._validity import SMALL_ANGLE_RAD, speed_warning, tunnel_clearance, validity_warning
-from ..comfort import (SPERLING_MAX_LINES, SPERLING_METHODS, SPERLING_RESOLUTION_HZ, en12299_comfort_class,
-                       en12299_lateral_comfort_from_psd, sperling_comfort_class, sperling_wz,
-                       weighted_rms_from_psd, wd_weighting)
+from ..comfort import (
+    SPERLING_MAX_LINES,
+    SPERLING_METHODS,
+    SPERLING_RESOLUTION_HZ,
+    en12299_comfort_class,
+    en12299_lateral_comfort_from_psd,
+    sperling_comfort_class,
+    sperling_wz,
+    wd_weighting,
+    weighted_rms_from_psd,
+)
+from ..errors import InputError, InputTypeError, TooLargeError
 from ..model import assemble
 from ..parameters import TrainParameters
 from ..plots import plot_buffeting_response

@@ -13,19 +13,20 @@ from __future__ import annotations
 
 import math
 import warnings as builtin_warnings
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
-from typing import Any, Iterable, Mapping
+from typing import Any
 
 import numpy as np
 import scipy.sparse.linalg as spla
 
-from ..errors import InputError, InputTypeError
 from .._arguments import check_paper_car, check_params
 from .._checks import equally_spaced_times, positive_int, real_scalar
 from .._integrals import integrate as integrate_samples
-from .._threads import one_blas_thread
 from .._limits import BUFFETING_RECORD_VALUES, require_count
+from .._threads import one_blas_thread
 from ..comfort import apply_weighting, en12299_lateral_comfort, wd_weighting
+from ..errors import InputError, InputTypeError
 from ..model import assemble
 from ..parameters import TrainParameters
 from ..solvers import integrate

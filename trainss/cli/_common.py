@@ -8,16 +8,17 @@ import json
 import math
 import sys
 import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
 from .._limits import MEMORY_ENV, memory_limit_override, parse_size, require_points
 from ..model import TERM_ALIASES, TERM_GROUPS
-from ..parameters import TrainParameters
 from ..parameter_sets import preset
+from ..parameters import TrainParameters
 
 __all__ = ["Command", "UsageError", "add_train_arguments", "add_memory_argument", "add_without_argument",
            "memory_limit_from_args",

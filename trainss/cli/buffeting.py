@@ -14,8 +14,7 @@ from .._limits import buffeting_report_bytes, require_memory
 from .._validity import speed_footnote, speed_warning
 from ..buffeting import COHERENCES, BuffetingForce, buffeting_response
 from ..comfort import en12299_comfort_class, sperling_comfort_class
-from ._common import (Command, UsageError, add_train_arguments, config_table, parse_values, print_json,
-                      train_from_args)
+from ._common import Command, UsageError, add_train_arguments, config_table, parse_values, print_json, train_from_args
 
 _UNITS = {"mps": (1.0, "m/s"), "kmh": (3.6, "km/h")}
 _FLAGS = {"strouhal": "strouhal", "log_width": "log_width", "speed_ratio": "speed_ratio", "C_E": "C_E",

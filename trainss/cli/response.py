@@ -10,8 +10,15 @@ import numpy as np
 
 from ..forcing import TravellingForce
 from ..response import resonance_sweep, steady_state
-from ._common import (Command, UsageError, add_train_arguments, add_without_argument, parse_range, print_json,
-                      train_from_args)
+from ._common import (
+    Command,
+    UsageError,
+    add_train_arguments,
+    add_without_argument,
+    parse_range,
+    print_json,
+    train_from_args,
+)
 
 
 def _add_force_arguments(parser: argparse.ArgumentParser, with_speed: bool) -> None:

@@ -7,8 +7,15 @@ import warnings
 
 from ..stability import modes, onsets
 from ..sweep import ONSET_CODES, stability_map
-from ._common import (Command, UsageError, add_train_arguments, add_without_argument, parse_range, print_json,
-                      train_from_args)
+from ._common import (
+    Command,
+    UsageError,
+    add_train_arguments,
+    add_without_argument,
+    parse_range,
+    print_json,
+    train_from_args,
+)
 
 
 def _add_onset(parser: argparse.ArgumentParser) -> None:

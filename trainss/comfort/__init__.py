@@ -24,13 +24,25 @@ The formulas, their sources and our choices are in docs/comfort.md.
 
 from __future__ import annotations
 
-from .weightings import WD_PARAMETERS, frequency_weighting, wd_weighting, weighting_gain, weighting_response
-from .weighted_rms import WEIGHTING_METHODS, apply_weighting, weighted_rms_from_psd, weighted_rms_from_signal
-from .en12299 import (EN12299_WINDOW_S, LateralComfort, SpectralLateralComfort, en12299_lateral_comfort,
-                      en12299_lateral_comfort_from_psd)
-from .sperling import (SPERLING_MAX_LINES, SPERLING_METHODS, SPERLING_RESOLUTION_HZ, SPERLING_WZ_CONSTANT,
-                       sperling_lateral_factor, sperling_wz, sperling_wz_sinusoid)
 from .comfort_scales import EN12299_COMFORT_SCALE, SPERLING_COMFORT_SCALE, en12299_comfort_class, sperling_comfort_class
+from .en12299 import (
+    EN12299_WINDOW_S,
+    LateralComfort,
+    SpectralLateralComfort,
+    en12299_lateral_comfort,
+    en12299_lateral_comfort_from_psd,
+)
+from .sperling import (
+    SPERLING_MAX_LINES,
+    SPERLING_METHODS,
+    SPERLING_RESOLUTION_HZ,
+    SPERLING_WZ_CONSTANT,
+    sperling_lateral_factor,
+    sperling_wz,
+    sperling_wz_sinusoid,
+)
+from .weighted_rms import WEIGHTING_METHODS, apply_weighting, weighted_rms_from_psd, weighted_rms_from_signal
+from .weightings import WD_PARAMETERS, frequency_weighting, wd_weighting, weighting_gain, weighting_response
 
 __all__ = ["WD_PARAMETERS", "frequency_weighting", "wd_weighting", "weighting_gain", "weighting_response",
            "WEIGHTING_METHODS", "apply_weighting", "weighted_rms_from_psd", "weighted_rms_from_signal",

@@ -7,8 +7,8 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
 from .._checks import float_array
+from ..errors import InputError
 
 __all__ = ["EN12299_COMFORT_SCALE", "SPERLING_COMFORT_SCALE", "en12299_comfort_class", "sperling_comfort_class"]
 

@@ -11,11 +11,11 @@ import control
 import numpy as np
 import scipy.stats
 
-from ..errors import InputError
-from .._threads import one_blas_thread
 from .._checks import equally_spaced_times, increasing_grid, nonnegative_values, real_scalar
-from .weightings import siso, weighting_gain
+from .._threads import one_blas_thread
+from ..errors import InputError
 from .weighted_rms import apply_weighting, sample_rms
+from .weightings import siso, weighting_gain
 
 __all__ = ["LateralComfort", "en12299_lateral_comfort", "EN12299_WINDOW_S", "SpectralLateralComfort",
            "en12299_lateral_comfort_from_psd"]

@@ -9,8 +9,8 @@ from typing import Any
 import numpy as np
 import scipy.special
 
-from ..errors import InputError
 from .._checks import increasing_grid, nonnegative_values, one_of, real_points, real_scalar
+from ..errors import InputError
 from .weighted_rms import integrate_weighted
 
 __all__ = ["sperling_lateral_factor", "sperling_wz", "sperling_wz_sinusoid", "SPERLING_WZ_CONSTANT", "SPERLING_METHODS",

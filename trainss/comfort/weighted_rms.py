@@ -11,10 +11,17 @@ import numpy as np
 import scipy.fft
 import scipy.signal
 
-from ..errors import InputError, InputTypeError
-from .._checks import (equally_spaced_times, finite_values, increasing_grid, nonnegative_values, one_of, real_points,
-                       real_scalar)
+from .._checks import (
+    equally_spaced_times,
+    finite_values,
+    increasing_grid,
+    nonnegative_values,
+    one_of,
+    real_points,
+    real_scalar,
+)
 from .._integrals import integrate
+from ..errors import InputError, InputTypeError
 from .weightings import siso, weighting_gain, weighting_response
 
 __all__ = ["WEIGHTING_METHODS", "apply_weighting", "weighted_rms_from_psd", "weighted_rms_from_signal"]

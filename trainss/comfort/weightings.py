@@ -9,8 +9,8 @@ from typing import Any
 import control
 import numpy as np
 
-from ..errors import InputError, InputTypeError
 from .._checks import nonnegative_values, real_scalar
+from ..errors import InputError, InputTypeError
 
 __all__ = ["WD_PARAMETERS", "frequency_weighting", "wd_weighting", "weighting_gain", "weighting_response"]
 

@@ -64,8 +64,17 @@ The package, one job a module (everything public is re-exported here):
 
 from ..errors import DesignError
 from .band import BAND_CENTRES, design_band
-from .problem import (BOGIE_DAMPERS, DAMPERS, LAYOUTS, OBJECTIVES, REFERENCE_DAMPING, TIES, DamperProblem,
-                      damper_problem, dampers_of)
+from .problem import (
+    BOGIE_DAMPERS,
+    DAMPERS,
+    LAYOUTS,
+    OBJECTIVES,
+    REFERENCE_DAMPING,
+    TIES,
+    DamperProblem,
+    damper_problem,
+    dampers_of,
+)
 from .results import DamperDesign, Verification, design_dampers, verify_design
 from .tradeoffs import ParetoFront, damper_locus, pareto_front
 

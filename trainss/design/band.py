@@ -88,4 +88,4 @@ def _undamped(params: TrainParameters) -> TrainParameters:
     names = [name for name in params.PER_CAR_FIELDS + params.PER_JOINT_FIELDS if name.startswith("c_")]
     if isinstance(params, BogieTrainParameters):
         names += ["c_prim_lat", "c_prim_yaw"]
-    return params.replace(**{name: 0.0 for name in names})
+    return params.replace(**dict.fromkeys(names, 0.0))

@@ -26,9 +26,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -44,8 +45,15 @@ from ..parameters import LARGEST_MAGNITUDE, BogieTrainParameters, TrainParameter
 from ..response import steady_state
 from ..ride import ride_response
 from ..track import TrackIrregularity
-from ._objectives import (casadi_damping, comfort_functions, comfort_sources, h2_functions, output_groups,
-                          peak_functions, with_functions)
+from ._objectives import (
+    casadi_damping,
+    comfort_functions,
+    comfort_sources,
+    h2_functions,
+    output_groups,
+    peak_functions,
+    with_functions,
+)
 from ._real_form import numpy_amplitudes
 from .band import design_band
 
@@ -145,7 +153,7 @@ def _design_blocks(params: TrainParameters, variables: Sequence[str] | str | Non
             raise InputError(f"variables: {name!r} is not a damper; choose from {allowed}")
     if len(set(variables)) != len(variables):
         raise InputError(f"variables = {variables!r} repeats a damper")
-    layouts = dict(layout) if isinstance(layout, Mapping) else {name: layout for name in variables}
+    layouts = dict(layout) if isinstance(layout, Mapping) else dict.fromkeys(variables, layout)
     unknown = set(layouts) - set(variables)
     if unknown:
         raise InputError(f"layout names {sorted(unknown)}, which are not design variables {variables}")

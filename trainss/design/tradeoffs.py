@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import inspect
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -18,7 +19,7 @@ from ..parameters import TrainParameters
 from ..plots import plot_pareto_front
 from ..stability import eigen_loci
 from ._solve import fine_speeds
-from .problem import dampers_of, damper_problem
+from .problem import damper_problem, dampers_of
 from .results import design_dampers
 
 __all__ = ["ParetoFront", "pareto_front", "damper_locus"]

@@ -6,9 +6,10 @@ from __future__ import annotations
 import base64
 import html
 import re
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Iterable, Sequence
+from typing import TYPE_CHECKING
 
 from .. import __version__
 from .report import KINDS, NOTES_DOC, PAPER_NOTES, VERDICTS, slug
@@ -22,7 +23,7 @@ NOTES_PATH = Path(__file__).resolve().parents[2] / NOTES_DOC
 
 
 def verdict_counts(rows: list[dict]) -> dict[str, dict[str, int]]:
-    counts = {kind: {verdict: 0 for verdict in VERDICTS[kind]} for kind in KINDS}
+    counts = {kind: dict.fromkeys(VERDICTS[kind], 0) for kind in KINDS}
     counts["failed"] = {"failed": 0}
     for row in rows:
         counts[row["kind"]][row["agreement"]] += 1

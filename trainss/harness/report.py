@@ -28,10 +28,10 @@ import inspect
 import math
 import re
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 from decimal import Decimal, InvalidOperation
 from pathlib import Path
-from typing import Callable
 
 from .._validity import CLEARANCE, OUTSIDE, SMALL_ANGLE_RAD
 from ..errors import InputError, InputTypeError
@@ -358,7 +358,7 @@ class Check:
     def quantitative(cls, figure: str, quantity: str, paper: str | float, value: float | None,
                      unit: str = "", *, rtol: float | None = None, atol: float | None = None,
                      approximate: bool = False, note: str = "", see: str = "",
-                     warning: str = "") -> "Check":
+                     warning: str = "") -> Check:
         """A number the paper prints, against trainss's; yes or no.
 
         Parameters
@@ -410,7 +410,7 @@ class Check:
     @classmethod
     def qualitative(cls, figure: str, quantity: str, claim: str, evidence: float | str | None, agrees: bool,
                     unit: str = "", *, criterion: str, note: str = "", see: str = "",
-                    warning: str = "") -> "Check":
+                    warning: str = "") -> Check:
         """A claim in the paper's words and the model's evidence.
 
         Parameters
@@ -455,7 +455,7 @@ class Check:
     def verification(cls, figure: str, quantity: str, value: float | str | None,
                      reference: float | str | None = None, unit: str = "", *, rtol: float | None = None,
                      atol: float | None = None, passed: bool | None = None, criterion: str = "",
-                     note: str = "") -> "Check":
+                     note: str = "") -> Check:
         """An internal check of trainss with its tolerance; pass or fail.
 
         Parameters
@@ -496,7 +496,7 @@ class Check:
 
     @classmethod
     def context(cls, figure: str, quantity: str, value: float | str | None, unit: str = "", *,
-                note: str = "", see: str = "", warning: str = "") -> "Check":
+                note: str = "", see: str = "", warning: str = "") -> Check:
         """A number the paper does not give; no verdict.
 
         Parameters
@@ -530,7 +530,7 @@ class Check:
 
     @classmethod
     def not_comparable(cls, figure: str, quantity: str, statement: str, reason: str, *,
-                       value: float | str | None = None, unit: str = "", see: str = "") -> "Check":
+                       value: float | str | None = None, unit: str = "", see: str = "") -> Check:
         """A statement of the paper that cannot be tested at all, and why.
 
         Parameters

@@ -25,25 +25,36 @@ import importlib
 import importlib.util
 import json
 import math
+import os
 import pkgutil
 import shutil
-import os
 import sys
 import time
 import traceback
+from collections.abc import Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable, Sequence
 
 from .._checkpoints import OutputLock, atomic_write, pid_alive, remove_stale_temporaries, temporary_path
-from .._processes import (exit_with_parent, fresh_context, single_threaded_children, terminate_as_interrupt,
-                          terminate_workers, worker_deaths)
+from .._processes import (
+    exit_with_parent,
+    fresh_context,
+    single_threaded_children,
+    terminate_as_interrupt,
+    terminate_workers,
+    worker_deaths,
+)
 from ..errors import InputError
+from ._report_pages import (  # the constants: still importable here
+    NOTES_PATH as NOTES_PATH,
+    UNEXPLAINED as UNEXPLAINED,
+    html_page,
+    markdown_page,
+    verdict_counts,
+)
 from .report import KINDS, PAPER_NOTES, VERDICTS, Check, run_analysis
-from ._report_pages import (NOTES_PATH, UNEXPLAINED, html_page, markdown_page,  # the constants: still importable here
-                            verdict_counts)
 
 __all__ = ["Analysis", "AnalysisRun", "Reproduction", "find_analyses", "reproduce", "KNOWN_LIMITS", "AGREEMENTS"]
 
@@ -423,7 +434,7 @@ def _protocol_problem(analysis: Analysis, checks, staging: Path) -> str | None:
 
 
 def _collect(staging: Path, out_dir: Path, taken: dict[str, str], module: str,
-             owned: "_Owned") -> tuple[tuple[str, ...], str | None]:
+             owned: _Owned) -> tuple[tuple[str, ...], str | None]:
     """Move the files an analysis wrote into out_dir (no silent overwrites, none of a file not ours)."""
     names = sorted(p.name for p in staging.iterdir() if p.is_file())
     clashes = [name for name in names if name in taken]
@@ -654,7 +665,7 @@ def _reproduce_into(out_dir: Path, selected: Sequence[Analysis], owned: _Owned, 
     stage_root = temporary_path(out_dir / "staging")
     stage_root.mkdir()
     (stage_root / _STAGING_MARK).write_text("trainss.reproduce\n")
-    taken: dict[str, str] = {name: "trainss.reproduce" for name in _REPORTS}
+    taken: dict[str, str] = dict.fromkeys(_REPORTS, "trainss.reproduce")
     finished: dict[str, AnalysisRun] = {}
     try:
         outcomes = _execute(selected, stage_root, min(jobs, len(selected)), progress, fast)

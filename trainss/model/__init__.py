@@ -39,30 +39,30 @@ stay tridiagonal), `force_input` the aerodynamic forces at their height and
 
 from __future__ import annotations
 
-from .layout import (
-    TERM_GROUPS,
-    TERM_ALIASES,
-    resolve_terms,
-    coordinate_names,
-    CoordinateLayout,
-    coordinate_layout,
-)
-from .matrices import (
-    TrainMatrices,
-    BlochBlocks,
-)
 from .assembly import (
+    assemble,
     force_input,
     track_input,
-    assemble,
 )
 from .first_order_form import (
     first_order,
 )
+from .layout import (
+    TERM_ALIASES,
+    TERM_GROUPS,
+    CoordinateLayout,
+    coordinate_layout,
+    coordinate_names,
+    resolve_terms,
+)
+from .matrices import (
+    BlochBlocks,
+    TrainMatrices,
+)
 from .speed import (
     SpeedModel,
-    speed_model,
     bloch_blocks,
+    speed_model,
 )
 
 __all__ = ["TERM_GROUPS", "TERM_ALIASES", "TrainMatrices", "BlochBlocks", "SpeedModel", "CoordinateLayout",

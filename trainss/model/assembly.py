@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import math
-from typing import Any, Iterable, Mapping
+from collections.abc import Iterable, Mapping
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
@@ -12,9 +13,9 @@ from .._arguments import check_params
 from .._limits import banded_bytes, dense_dof_bytes, dense_state_bytes, require_memory
 from ..errors import InputError
 from ..parameters import BogieTrainParameters, DimensionlessGroups, TrainParameters
+from ._pieces import pieces_for
 from .layout import layout_of
 from .matrices import TrainMatrices
-from ._pieces import pieces_for
 
 __all__ = ["assemble", "force_input", "track_input"]
 

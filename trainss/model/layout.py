@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import functools
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -58,7 +59,7 @@ def resolve_terms(without: Iterable[str] | str = ()) -> frozenset[str]:
     return frozenset(dropped)
 
 
-def coordinate_names(n_cars: "int | TrainParameters") -> list[str]:
+def coordinate_names(n_cars: int | TrainParameters) -> list[str]:
     """Names of the generalized coordinates, interleaved per car.
 
     Parameters

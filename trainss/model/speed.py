@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import functools
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
-from typing import Any, Iterable, Mapping
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -14,11 +15,11 @@ from .._checks import real_points, real_scalar
 from .._threads import blas_threads_for
 from ..errors import InputError, InputTypeError
 from ..parameters import BogieTrainParameters, DimensionlessGroups, TrainParameters
+from ._pieces import pieces_for
 from .assembly import assemble, force_input, require_assembly_memory
 from .first_order_form import mass_solver, state_form
-from .layout import CoordinateLayout, TERM_ALIASES, coordinate_layout, layout_of, resolve_terms
+from .layout import TERM_ALIASES, CoordinateLayout, coordinate_layout, layout_of, resolve_terms
 from .matrices import BlochBlocks, TrainMatrices
-from ._pieces import pieces_for
 
 __all__ = ["SpeedModel", "bloch_blocks", "speed_model"]
 

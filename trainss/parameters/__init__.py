@@ -15,9 +15,9 @@ class lists them in its ``PER_CAR_FIELDS`` and ``PER_JOINT_FIELDS``.
 
 from __future__ import annotations
 
+from .bogie import BOGIE_MODES, BogieTrainParameters
 from .dimensionless import DimensionlessGroups
 from .train import LARGEST_MAGNITUDE, PER_CAR_FIELDS, PER_JOINT_FIELDS, TrainParameters, UnknownParameterError
-from .bogie import BOGIE_MODES, BogieTrainParameters
 
 __all__ = ["TrainParameters", "BogieTrainParameters", "DimensionlessGroups", "UnknownParameterError",
            "PER_CAR_FIELDS", "PER_JOINT_FIELDS", "LARGEST_MAGNITUDE", "BOGIE_MODES"]

@@ -301,7 +301,7 @@ class TrainParameters:
             raise InputError(f"c_visc = {self.c_visc!r} needs k_b > 0: c is referred to k0 = k_b")
 
     # ---- construction and serialisation -------------------------------------------------
-    def replace(self, **changes: Any) -> "TrainParameters":
+    def replace(self, **changes: Any) -> TrainParameters:
         """Return a copy with some fields changed (validated again).
 
         Parameters
@@ -371,7 +371,7 @@ class TrainParameters:
         return {name: getattr(self, name) for name in self.field_names()}
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> "TrainParameters":
+    def from_dict(cls, data: dict[str, Any]) -> TrainParameters:
         """Build from a dict of fields; unknown keys are an error.
 
         Parameters
@@ -418,8 +418,8 @@ class TrainParameters:
 
     @classmethod
     def from_toml(cls, path: str | Path | None = None, *, text: str | None = None,
-                  base: "TrainParameters | None" = None,
-                  other_tables: tuple[str, ...] = ()) -> "TrainParameters":
+                  base: TrainParameters | None = None,
+                  other_tables: tuple[str, ...] = ()) -> TrainParameters:
         """Read parameters from a TOML file or text.
 
         The fields are top-level keys, or all in one ``[train]`` table; any

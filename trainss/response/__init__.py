@@ -23,10 +23,22 @@ k* (L_{j+1} - L_j) = 2 pi l_car / lambda_E for equal cars.
 
 from __future__ import annotations
 
+from .resonance import (
+    CriticalSpeeds as CriticalSpeeds,
+    ResonanceSpeeds,
+    ResonanceSweep,
+    critical_speeds as critical_speeds,
+    resonance_speeds,
+    resonance_sweep,
+)
+from .simulation import (
+    BANDED_SIMULATION_CARS as BANDED_SIMULATION_CARS,
+    PAPER_DIMENSIONLESS_STEP as PAPER_DIMENSIONLESS_STEP,
+    SIMULATION_METHODS,
+    paper_time_step,
+    simulate,
+)
 from .steady import ModeShapes, SteadyState, steady_state
-from .simulation import BANDED_SIMULATION_CARS, PAPER_DIMENSIONLESS_STEP, SIMULATION_METHODS, paper_time_step, simulate
-from .resonance import (CriticalSpeeds, ResonanceSpeeds, ResonanceSweep, critical_speeds, resonance_speeds,
-                        resonance_sweep)
 from .train_transmission import Transmission, transmission
 
 __all__ = ["SteadyState", "ModeShapes", "ResonanceSweep", "ResonanceSpeeds", "steady_state",

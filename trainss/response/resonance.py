@@ -4,16 +4,17 @@ over speed (`resonance_sweep`)."""
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field
-from typing import Any, Iterable
+from typing import Any
 
 import numpy as np
 import scipy.optimize
 
 from .._arguments import check_instance, check_params
 from .._checks import car_index, force_speeds, one_of, real_points, time_grid
-from .._validity import tunnel_clearance, validity_warning
 from .._limits import MAX_PHASE
+from .._validity import tunnel_clearance, validity_warning
 from ..errors import InputError
 from ..forcing import TravellingForce, generalized_forces
 from ..model import assemble, coordinate_layout, first_order
@@ -21,8 +22,8 @@ from ..parameters import TrainParameters
 from ..plots import plot_resonance_speeds, plot_resonance_sweep
 from ..solvers import integrate_sinusoidal
 from ..waves import dispersion
-from .steady import check_window, force_omega, resonance_reason, resonant_response
 from .simulation import SIMULATION_METHODS, paper_time_step
+from .steady import check_window, force_omega, resonance_reason, resonant_response
 
 __all__ = ["ResonanceSweep", "ResonanceSpeeds", "resonance_sweep", "resonance_speeds"]
 

@@ -4,15 +4,16 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Any, Iterable
+from typing import Any
 
 import numpy as np
 
 from .._arguments import check_instance, check_params
 from .._checks import force_speeds, real_points
-from .._validity import end_excursion, tunnel_clearance, validity_warning
 from .._limits import MAX_PHASE, require_points
+from .._validity import end_excursion, tunnel_clearance, validity_warning
 from ..errors import InputError
 from ..forcing import TravellingForce, generalized_forces
 from ..model import CoordinateLayout, assemble

@@ -40,10 +40,26 @@ eigenvalue route gives the quartic's roots on the paper's car (a test).
 
 from __future__ import annotations
 
-from .dispersion_relation import (BODY_COORDINATES, BRANCH_KINDS, BRANCH_MODES, Band, Bands, COORDINATE_KINDS,
-                                  Dispersion, MODE_KINDS, bands, dispersion)
-from .decaying_waves import NEPER_DB, Wavenumbers, wavenumbers
-from .speed_loci import DIVERGENCE_FREQUENCY_FRACTION, GROWTH_ROUND_OFF, WaveLoci, WaveOnset, wave_loci
+from .decaying_waves import NEPER_DB as NEPER_DB, Wavenumbers, wavenumbers
+from .dispersion_relation import (
+    BODY_COORDINATES as BODY_COORDINATES,
+    BRANCH_KINDS as BRANCH_KINDS,
+    BRANCH_MODES as BRANCH_MODES,
+    COORDINATE_KINDS as COORDINATE_KINDS,
+    MODE_KINDS as MODE_KINDS,
+    Band,
+    Bands,
+    Dispersion,
+    bands,
+    dispersion,
+)
+from .speed_loci import (
+    DIVERGENCE_FREQUENCY_FRACTION as DIVERGENCE_FREQUENCY_FRACTION,
+    GROWTH_ROUND_OFF as GROWTH_ROUND_OFF,
+    WaveLoci,
+    WaveOnset,
+    wave_loci,
+)
 
 __all__ = ["Dispersion", "dispersion", "Band", "Bands", "bands", "Wavenumbers", "wavenumbers",
            "WaveOnset", "WaveLoci", "wave_loci"]

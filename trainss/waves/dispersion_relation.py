@@ -4,16 +4,26 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field
-from typing import Any, Iterable
+from typing import Any
 
 import numpy as np
 import scipy.optimize
 from numpy.typing import ArrayLike
 
 from .._arguments import check_params
-from .._branches import (Roots, cells_at, energy_shares, follow, gather, lateral_fraction, mode_order, pair_modes,
-                         reorder)
+from .._branches import (
+    Roots,
+    cells_at,
+    energy_shares,
+    follow,
+    gather,
+    lateral_fraction,
+    mode_order,
+    pair_modes,
+    reorder,
+)
 from .._checks import real_points
 from ..errors import InputError
 from ..model import BlochBlocks, bloch_blocks

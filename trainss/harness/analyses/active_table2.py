@@ -36,8 +36,18 @@ import pathlib
 import control
 import numpy as np
 
-from trainss import (BuffetingForce, Hardware, buffeting_forces, buffeting_response, design_active,
-                     design_dampers, force_csd, lti_response, plant, preset)
+from trainss import (
+    BuffetingForce,
+    Hardware,
+    buffeting_forces,
+    buffeting_response,
+    design_active,
+    design_dampers,
+    force_csd,
+    lti_response,
+    plant,
+    preset,
+)
 from trainss.harness.analyses._figures import new_figure, save
 from trainss.harness.report import Check, script_main
 

@@ -27,8 +27,17 @@ import pathlib
 import numpy as np
 import scipy.integrate
 
-from trainss import (BuffetingForce, TravellingForce, buffeting_response, en12299_comfort_class, preset,
-                     simulate_buffeting, sperling_comfort_class, steady_state, weighting_gain)
+from trainss import (
+    BuffetingForce,
+    TravellingForce,
+    buffeting_response,
+    en12299_comfort_class,
+    preset,
+    simulate_buffeting,
+    sperling_comfort_class,
+    steady_state,
+    weighting_gain,
+)
 from trainss.harness.analyses._figures import new_figure, save
 from trainss.harness.report import Check, script_main
 

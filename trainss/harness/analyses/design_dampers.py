@@ -20,10 +20,10 @@ import control
 import numpy as np
 
 from trainss import TravellingForce, damper_locus, design_dampers, pareto_front, plant, preset
-from trainss.harness.analyses._figures import new_figure, save
 from trainss.design import design_band
-from trainss.plots import plot_damper_bode, plot_damper_locus, plot_pareto_front
+from trainss.harness.analyses._figures import new_figure, save
 from trainss.harness.report import Check, script_main
+from trainss.plots import plot_damper_bode, plot_damper_locus, plot_pareto_front
 from trainss.response import steady_state
 
 FIGURE = "design"

@@ -88,8 +88,8 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
             float(share.max()), bool(share.max() <= IN_PHASE_SHARE), "1",
             criterion=f"every wave of lambda >= 400 m lies in the {IN_PHASE_SHARE:.0%} of the band nearest its "
                       "in-phase (k = 0) edge",
-            note=f"largest position in the band (0 = in phase, 1 = antiphase), at 400 m; the phase change per "
-                 f"car there is 2 pi 25/400 = 22.5 deg"))
+            note="largest position in the band (0 = in phase, 1 = antiphase), at 400 m; the phase change per "
+                 "car there is 2 pi 25/400 = 22.5 deg"))
     return checks
 
 

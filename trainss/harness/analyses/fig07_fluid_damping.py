@@ -11,8 +11,8 @@ import numpy as np
 from trainss import dispersion, preset
 from trainss._branches import companion_roots
 from trainss.harness.analyses._figures import new_figure, save
-from trainss.model import bloch_blocks
 from trainss.harness.report import Check, script_main
+from trainss.model import bloch_blocks
 
 FIGURE = "fig07"
 TITLE = "Effect of the Coriolis terms and of all fluid damping on wave propagation, beta = 0.72, u = 50"

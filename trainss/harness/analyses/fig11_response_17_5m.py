@@ -10,9 +10,17 @@ from __future__ import annotations
 
 import pathlib
 
-from trainss.harness.analyses._travelling_force import (NEGLIGIBLE, TAU_TRANSIENT, common_checks, draw_mode_shapes,
-                                                        draw_time_histories, order_of_magnitude, same_size,
-                                                        settles_about, study)
+from trainss.harness.analyses._travelling_force import (
+    NEGLIGIBLE,
+    TAU_TRANSIENT,
+    common_checks,
+    draw_mode_shapes,
+    draw_time_histories,
+    order_of_magnitude,
+    same_size,
+    settles_about,
+    study,
+)
 from trainss.harness.report import Check, script_main
 
 FIGURE = "fig11"

@@ -4,8 +4,15 @@ from __future__ import annotations
 
 import pathlib
 
-from trainss.harness.analyses._travelling_force import (NEGLIGIBLE, common_checks, draw_mode_shapes,
-                                                        draw_time_histories, same_size, settles_about, study)
+from trainss.harness.analyses._travelling_force import (
+    NEGLIGIBLE,
+    common_checks,
+    draw_mode_shapes,
+    draw_time_histories,
+    same_size,
+    settles_about,
+    study,
+)
 from trainss.harness.report import Check, script_main
 
 FIGURE = "fig12"

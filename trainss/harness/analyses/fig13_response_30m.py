@@ -6,9 +6,17 @@ import pathlib
 
 import numpy as np
 
-from trainss.harness.analyses._travelling_force import (LAG_ATOL, TAU_STEADY, Study, common_checks,
-                                                        draw_mode_shapes, draw_time_histories, quarter_cycle_checks,
-                                                        same_size, study)
+from trainss.harness.analyses._travelling_force import (
+    LAG_ATOL,
+    TAU_STEADY,
+    Study,
+    common_checks,
+    draw_mode_shapes,
+    draw_time_histories,
+    quarter_cycle_checks,
+    same_size,
+    study,
+)
 from trainss.harness.report import Check, script_main
 
 FIGURE = "fig13"

@@ -6,9 +6,16 @@ import pathlib
 
 import numpy as np
 
-from trainss.harness.analyses._travelling_force import (LAG_ATOL, common_checks, draw_mode_shapes,
-                                                        draw_time_histories, order_of_magnitude, quarter_cycle_checks,
-                                                        same_size, study)
+from trainss.harness.analyses._travelling_force import (
+    LAG_ATOL,
+    common_checks,
+    draw_mode_shapes,
+    draw_time_histories,
+    order_of_magnitude,
+    quarter_cycle_checks,
+    same_size,
+    study,
+)
 from trainss.harness.report import Check, script_main
 
 FIGURE = "fig15"

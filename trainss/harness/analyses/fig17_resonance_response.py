@@ -18,8 +18,8 @@ import numpy as np
 from trainss import TravellingForce, paper_k0, preset, resonance_speeds, resonance_sweep, simulate
 from trainss._validity import tunnel_clearance, validity_warning
 from trainss.harness.analyses._figures import new_figure, save
-from trainss.plots import mark_clearance
 from trainss.harness.report import Check, script_main
+from trainss.plots import mark_clearance
 from trainss.response import paper_time_step
 
 FIGURE = "fig17"

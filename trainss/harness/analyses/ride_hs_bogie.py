@@ -21,11 +21,20 @@ import control
 import numpy as np
 import scipy.integrate
 
-from trainss import (BuffetingForce, TrackIrregularity, buffeting_forces, buffeting_response, en12299_comfort_class,
-                     plant, preset, ride_response, weighting_gain)
+from trainss import (
+    BuffetingForce,
+    TrackIrregularity,
+    buffeting_forces,
+    buffeting_response,
+    en12299_comfort_class,
+    plant,
+    preset,
+    ride_response,
+    weighting_gain,
+)
 from trainss.harness.analyses._figures import new_figure, save
-from trainss.model import assemble, coordinate_layout, track_input
 from trainss.harness.report import Check, script_main
+from trainss.model import assemble, coordinate_layout, track_input
 
 FIGURE = "ride-hs-bogie"
 TITLE = "Ride comfort of the 16-car hs-bogie train at 300 km/h: buffeting and the German low-disturbance track"

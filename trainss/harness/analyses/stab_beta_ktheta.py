@@ -9,8 +9,8 @@ import numpy as np
 
 from trainss import preset, stability_map, wave_loci
 from trainss.harness.analyses._figures import new_figure, save
-from trainss.plots import plot_stability_map
 from trainss.harness.report import Check, script_main
+from trainss.plots import plot_stability_map
 from trainss.sweep import ONSET_CODES
 
 FIGURE = "stab-beta-ktheta"

@@ -10,8 +10,8 @@ import xarray as xr
 
 from trainss import onsets, paper_k0, plant, preset, stability_map
 from trainss.harness.analyses._figures import new_figure, save
-from trainss.plots import plot_stability_map
 from trainss.harness.report import Check, script_main
+from trainss.plots import plot_stability_map
 
 FIGURE = "stab-map"
 TITLE = "Stability map of the 5-car train over U and k_theta (Table 1 in a tunnel)"
