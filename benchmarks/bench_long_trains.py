@@ -114,10 +114,10 @@ def steady_state_row(n_cars: int, n_speeds: int = 1000, *, dense_max_cars: int =
             row[f"{name}_s"], row[f"{name}_note"] = None, "does not fit (dense 2N x 2N or 4N x 4N)"
             continue
         solve = baseline(params, force)
-        one_s, _ = timed(lambda: solve(v[:1]))
+        one_s, _ = timed(lambda solve=solve: solve(v[:1]))
         share = n_speeds if one_s * n_speeds <= subset_seconds else max(2, int(subset_seconds / one_s))
         picked = np.linspace(0, n_speeds - 1, share).astype(int)
-        base_s, base = timed(lambda: solve(v[picked]))
+        base_s, base = timed(lambda solve=solve, picked=picked: solve(v[picked]))
         row[f"{name}_s"] = base_s * n_speeds / share
         row[f"{name}_note"] = "" if share == n_speeds else f"timed on {share} speeds, scaled"
         row[f"{name}_difference"] = relative_difference(ours[picked], base)
@@ -183,8 +183,8 @@ def dense_crossover(n_cars=(2, 4, 6, 8, 10, 12, 16), n_speeds: int = 1000) -> li
         mats = assemble(train(n), sparse=True)
         omega = 2 * np.pi * speeds(n_speeds) / WAVELENGTH
         f = np.ones(2 * n, dtype=complex)
-        banded_s, _ = timed(lambda: _harmonic_banded(mats, omega, f, 3, 3), repeats=3)
-        dense_s, _ = timed(lambda: _harmonic_dense(mats, omega, f), repeats=3)
+        banded_s, _ = timed(lambda mats=mats, omega=omega, f=f: _harmonic_banded(mats, omega, f, 3, 3), repeats=3)
+        dense_s, _ = timed(lambda mats=mats, omega=omega, f=f: _harmonic_dense(mats, omega, f), repeats=3)
         rows.append(dict(n_cars=n, dof=2 * n, banded_s=banded_s, dense_s=dense_s))
     return rows
 

@@ -82,9 +82,9 @@ def measure(n_cars: int = 16, n_speeds: int = 100, budget_s: float = 20.0, repea
                 break
     dense_s = (time.perf_counter() - clock) * n_speeds / len(done)
     difference = float(np.max(np.abs(np.array(done) / result.combined.a_wd_rms_mps2[:len(done)] - 1)))
-    return {"n_cars": n_cars, "n_speeds": n_speeds, "ours_s": ours, "ours_cpu_s": ours_cpu, "grid_points": float(result.grid_points.mean()),
-            "grid_change": float(result.grid_change.max()), "dense_s": dense_s, "dense_speeds": len(done),
-            "difference": difference, "en12299_one_speed_s": en12299_s,
+    return {"n_cars": n_cars, "n_speeds": n_speeds, "ours_s": ours, "ours_cpu_s": ours_cpu,
+            "grid_points": float(result.grid_points.mean()), "grid_change": float(result.grid_change.max()),
+            "dense_s": dense_s, "dense_speeds": len(done), "difference": difference, "en12299_one_speed_s": en12299_s,
             "a_yp95_max": float(np.nanmax(one.combined.a_yp95_mps2))}
 
 
@@ -97,7 +97,8 @@ def main(argv: list[str] | None = None) -> int:
     r = measure(16, args.speeds, args.budget)
     note = f"dense route timed on {r['dense_speeds']} speeds, scaled" if r["dense_speeds"] < r["n_speeds"] else ""
     print(f"{r['n_cars']} cars, {r['n_speeds']} speeds, {r['grid_points']:.0f} frequencies per speed: ride_response "
-          f"{r['ours_s']:.2f} s (CPU {r['ours_cpu_s']:.2f} s; goal < {GOAL_S:g} s), dense per-frequency solve {r['dense_s']:.1f} s "
+          f"{r['ours_s']:.2f} s (CPU {r['ours_cpu_s']:.2f} s; goal < {GOAL_S:g} s), dense per-frequency solve "
+          f"{r['dense_s']:.1f} s "
           f"({r['dense_s'] / r['ours_s']:.0f}x); {note}; combined W_d RMS differs by {r['difference']:.0e}; half-grid "
           f"change {r['grid_change']:.0e}; one speed with EN 12299's a_YP95 {r['en12299_one_speed_s']:.1f} s")
     print(f"load average {os.getloadavg()[0]:.1f} at the end")

@@ -185,9 +185,9 @@ def test_lti_response_of_a_narrow_band_field_is_the_sinusoids_steady_state():
 def test_bad_input_is_a_clear_error():
     with pytest.raises(ValueError, match="method = 'pid' is not valid"):
         design_active(TWO_CARS, method="pid")
-    with pytest.raises(ValueError, match="actuators entry = 3 is out of range; allowed range: integers 1..2"):
+    with pytest.raises(ValueError, match=r"actuators entry = 3 is out of range; allowed range: integers 1..2"):
         design_active(TWO_CARS, actuators=[3])
-    with pytest.raises(ValueError, match="params.U = 0.0 is out of range"):
+    with pytest.raises(ValueError, match=r"params.U = 0.0 is out of range"):
         design_active(TWO_CARS.replace(U=0.0))
     with pytest.raises(ValueError, match="speeds"):
         design_active(TWO_CARS, speeds=[100.0, 50.0])
@@ -199,7 +199,7 @@ def test_bad_input_is_a_clear_error():
         design_active(TWO_CARS, sensor_noise={"strain": 1e-6})
     with pytest.raises(TypeError, match="field"):
         design_active(TWO_CARS, field=TravellingForce(wavelength=30.0))
-    with pytest.raises(ValueError, match="U = -1.0 is out of range"):
+    with pytest.raises(ValueError, match=r"U = -1.0 is out of range"):
         design_active(TWO_CARS, speeds=[100.0], critical_scan_max=200.0, robustness=False).controller(-1.0)
     with pytest.raises(ValueError, match="inputs must include Fy"):
         lti_response(plant(TWO_CARS, inputs="actuators"), TWO_CARS)
@@ -231,7 +231,7 @@ def test_cli_design_active_prints_json_and_rejects_bad_cars(capsys):
 
 
 def test_too_much_work_is_refused_up_front():
-    with pytest.raises(ValueError, match="check_step = 0.01 m/s gives"):
+    with pytest.raises(ValueError, match=r"check_step = 0.01 m/s gives"):
         design_active(TWO_CARS, speeds=[0.0, 400.0], check_step=0.01)
     with pytest.raises(ValueError, match="states"):
         design_active(preset("sakuma2008-table2", n_cars=60), speeds=[100.0])

@@ -88,8 +88,8 @@ def test_hinf_norm_equals_linfnorm_on_random_stable_systems():
 def test_a_problem_without_a_verified_controller_is_a_clear_error_with_the_gamma_range():
     # an unstabilisable generalized plant: a mode at s = +1 that neither input moves
     A = np.diag([1.0, -1.0])
-    g = GeneralizedPlant(A=A, B1=np.array([[0.0], [1.0]]), B2=np.array([[0.0], [1.0]]), C1=np.array([[1.0, 1.0], [0, 0]]),
-                         C2=np.array([[1.0, 1.0]]), D12=np.array([[0.0], [1.0]]), D21=np.array([[1.0]]),
-                         D22=np.zeros((1, 1)))
+    g = GeneralizedPlant(A=A, B1=np.array([[0.0], [1.0]]), B2=np.array([[0.0], [1.0]]),
+                         C1=np.array([[1.0, 1.0], [0, 0]]), C2=np.array([[1.0, 1.0]]), D12=np.array([[0.0], [1.0]]),
+                         D21=np.array([[1.0]]), D22=np.zeros((1, 1)))
     with pytest.raises(ValueError, match=r"method = 'hinf': no gamma in \[1, 1000\] gives a verified"):
         hinf_synthesis(g, 1.0, "here")

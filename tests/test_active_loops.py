@@ -48,7 +48,7 @@ def test_discretise_takes_a_fractional_delay_exactly(delay):
     x, xi = np.zeros(4), np.zeros(d.Phi.shape[0])
     for k in range(commands.shape[0]):
         # the command applied at fine step j of period k: u[k'] with k' = floor((k fine + j - lag) / fine)
-        applied = lambda j: commands[(k * fine + j - lag) // fine] if k * fine + j - lag >= 0 else np.zeros(2)  # noqa
+        applied = lambda j, k=k: commands[(k * fine + j - lag) // fine] if k * fine + j - lag >= 0 else np.zeros(2)  # noqa: E731
         y_fine = np.asarray(step.C) @ x + np.asarray(step.D) @ applied(0)
         y_ours = d.C @ xi + d.D @ commands[k]
         np.testing.assert_allclose(y_ours, y_fine, rtol=1e-9, atol=1e-12)
@@ -173,7 +173,7 @@ def test_skyhook_is_tuned_within_the_force_limit_and_is_a_damper_to_ground_on_th
     target = np.linalg.eigvals(speed_model(damped).state_matrix(100.0))
     errors = []
     for roll_off in (1e3, 1e4):
-        A_k, B_k, C_k, D_k = to_si(skyhook_controller(np.array([c, c]), roll_off, s.layout, None))
+        A_k, B_k, C_k, _D_k = to_si(skyhook_controller(np.array([c, c]), roll_off, s.layout, None))
         p = design.schedule.loop_plant(100.0)
         eigenvalues = np.linalg.eigvals(close(p.A, p.B_u, p.C_y, p.D_yu, A_k, B_k, C_k))
         slow = eigenvalues[np.abs(eigenvalues) < 1e3]

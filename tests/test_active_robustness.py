@@ -61,9 +61,8 @@ def test_reported_disk_margins_equal_control_disk_margins(which, request):
         for at in ("actuators", "sensors"):
             m = getattr(r, at)[i]
             w = 2 * np.pi * m.disk_frequency_hz
-            omega = np.concatenate([w * np.geomspace(0.8, 1.25, 201),
-                                    np.geomspace(2 * np.pi * 1e-3, 0.999 * (2 * np.pi * 1e4 if design.schedule.dt is None
-                                                                           else np.pi / design.schedule.dt), 300)])
+            top = 2 * np.pi * 1e4 if design.schedule.dt is None else np.pi / design.schedule.dt
+            omega = np.concatenate([w * np.geomspace(0.8, 1.25, 201), np.geomspace(2 * np.pi * 1e-3, 0.999 * top, 300)])
             alpha, gain, phase = control.disk_margins(loops[at], np.sort(omega))
             assert m.disk_alpha == pytest.approx(alpha, rel=1e-4), (U, at)
             assert m.disk_gain_db == pytest.approx(gain, rel=1e-3), (U, at)

@@ -96,8 +96,8 @@ def test_the_comparison_names_a_changed_missing_or_new_row(full_run):
     problems = compare_verdicts(rows, broken)
     assert problems == [
         "fig08 'first onset u, k = 1 pi': verdict 'yes', expected 'no'",
-        "fig11 \"direction of each car's first lateral motion\": a new row ('contradicts') not in "
-        "expected_verdicts.json",
+        ("fig11 \"direction of each car's first lateral motion\": a new row ('contradicts') not in "
+        "expected_verdicts.json"),
         "fig17 'a row that no analysis writes': expected 'agrees', but the row is missing",
     ]
 

@@ -77,10 +77,9 @@ def private_imports(module: str, source: str) -> list[str]:
             for alias in node.names:
                 if alias.name.startswith("trainss.") and alias.asname:
                     modules[alias.asname] = alias.name
-    for node in ast.walk(ast.parse(source)):
-        if isinstance(node, ast.Attribute) and _is_private(node.attr) and isinstance(node.value, ast.Name) \
-                and node.value.id in modules and modules[node.value.id] != module:
-            found.append(f"line {node.lineno}: {modules[node.value.id]}.{node.attr}")
+    found.extend(f"line {node.lineno}: {modules[node.value.id]}.{node.attr}" for node in ast.walk(ast.parse(source))
+                 if isinstance(node, ast.Attribute) and _is_private(node.attr) and isinstance(node.value, ast.Name)
+                 and node.value.id in modules and modules[node.value.id] != module)
     return found
 
 
@@ -160,8 +159,8 @@ def test_no_module_imports_another_modules_private_names(module):
 
 @pytest.mark.parametrize("module", [m for m in MODULES if m != "trainss.__init__"])
 def test_imports_only_reach_down(module):
-    assert _room(module) in RANK, f"{module} is not in the layer table (tests/test_architecture.py, " \
-                                  "docs/architecture.md)"
+    assert _room(module) in RANK, (f"{module} is not in the layer table (tests/test_architecture.py, "
+                                   "docs/architecture.md)")
     assert upward_imports(module, MODULES[module]) == []
 
 
@@ -193,8 +192,8 @@ def f():
         "line 11: trainss.sweep._column_result",
     ]
     assert private_imports("trainss.waves", "from .waves import _cells_at\nfrom . import _branches\n") == []
-    assert module_level_imports("trainss.model", "from .statespace import plant\ndef f():\n    from .plots import x\n") \
-        == [(1, "trainss.statespace")]
+    source = "from .statespace import plant\ndef f():\n    from .plots import x\n"
+    assert module_level_imports("trainss.model", source) == [(1, "trainss.statespace")]
     # a sub-package's modules sit in its row, and their relative imports resolve from the package
     assert _room("trainss.design.problem") == _room("trainss.design.__init__") == "design"
     assert _room("trainss.__init__") == "trainss"
@@ -262,7 +261,8 @@ OTHER_EIGENPROBLEMS = {  # not the state matrix of a system
     ("buffeting", "_loads"): "a Corcos field's Hermitian cross-spectral matrix, factored",
     ("active", "Modal.__init__"): "a loop's modal form for its frequency responses (the stability verdicts use "
                                   "_critical.eigensystem)",
-    ("active", "_Node.__init__"): "the certificate's eigenbasis (and Schur split) of the loop matrix over a speed interval",
+    ("active", "_Node.__init__"): "the certificate's eigenbasis (and Schur split) of the loop matrix over a speed "
+                                  "interval",
     ("active", "_spectral_radius"): "the Perron root of the certificate's nonnegative coupling matrix",
     ("active", "_smallest_alpha"): "rho(S - I/2) per frequency, the lower bound of mu in the disk margin's search",
     ("active", "_delay_margin"): "the loop transfer L(jw)'s eigenvalues, where an equal delay destabilises",
@@ -417,7 +417,8 @@ FUNCTION_IMPORTS_ELSEWHERE = {  # to module level, once nothing needs to reach a
 
 
 def test_no_trainss_module_is_imported_inside_a_function():
-    found = {(_room(module), scope) for module, source in MODULES.items() for scope, _ in function_imports(module, source)}
+    found = {(_room(module), scope) for module, source in MODULES.items()
+             for scope, _ in function_imports(module, source)}
     assert found - set(FUNCTION_IMPORTS_ELSEWHERE) == set(), "imports inside functions (docs/architecture.md)"
     assert set(FUNCTION_IMPORTS_ELSEWHERE) - found == set(), "moved to module level: take these entries off the list"
 

@@ -216,7 +216,8 @@ def test_at_rest_mass_and_stiffness_are_symmetric_positive_definite(changes, n_c
 
 def test_a_one_car_jacobs_train_is_the_conventional_car():
     conventional, jacobs = (speed_model(BogieTrainParameters(n_cars=1, jacobs=j, **TUNNEL)) for j in (False, True))
-    order = [coordinate_layout(jacobs.params).names.index(name) for name in coordinate_layout(conventional.params).names]
+    names = coordinate_layout(jacobs.params).names
+    order = [names.index(name) for name in coordinate_layout(conventional.params).names]
     for name in COEFFICIENTS:
         np.testing.assert_array_equal(getattr(jacobs, name)[np.ix_(order, order)], getattr(conventional, name))
 

@@ -94,7 +94,7 @@ def test_a_long_train_below_its_onset_is_computed_and_agrees_with_the_modal_grid
 
 
 def test_the_100_car_train_is_computed_at_every_speed_up_to_its_onset(capsys):
-    status, out, err = run(capsys, "buffeting", "--set", "n_cars=100", "--speeds", "320,340:365:5,372")
+    status, out, _err = run(capsys, "buffeting", "--set", "n_cars=100", "--speeds", "320,340:365:5,372")
     rows = [line for line in out.splitlines() if re.match(r"\s+3[0-9]{2}\.00", line)]
     assert status == 0 and len(rows) == 8 and "nan" not in out and "not computed" not in out
 
@@ -113,7 +113,7 @@ def test_a_speed_refused_alone_leaves_the_others_computed(monkeypatch, capsys):
     np.testing.assert_array_equal(r.a_wd_rms_mps2[1:], full.a_wd_rms_mps2[1:])
     assert any(w.startswith("U = 320 m/s: not computed:") for w in r.warnings)
     assert r.to_dict()["not_computed"][0] == r.not_computed[0]
-    status, out, err = run(capsys, "buffeting", "--set", "n_cars=65", "--speeds", "320,350,370")
+    status, out, _err = run(capsys, "buffeting", "--set", "n_cars=65", "--speeds", "320,350,370")
     assert status == 0 and "not computed:" in out and out.count("rear") >= 2 * 65 and "nan" not in out
     with pytest.raises(TooLargeError, match="the limit is"):       # nothing computable: the refusal itself
         buffeting_response(p, BuffetingForce(), [320.0])
@@ -152,14 +152,14 @@ def test_a_speed_keeps_no_spectra_after_it_is_done():
 ])
 def test_a_band_the_train_cannot_resolve_names_the_argument_given(capsys, words, named):
     # main: "wavelengths = 7.8e-13 m is too short" for both
-    status, out, err = run(capsys, "buffeting", *words)
+    status, _out, err = run(capsys, "buffeting", *words)
     assert status == 2 and re.search(named, err) and "wavelengths =" not in err
 
 
 @pytest.mark.parametrize("words", [("--C_E", "0"), ("--set", "rho_f=0"), ("--strouhal", "1e-30")])
 def test_no_raw_numpy_warning_and_a_zero_field_is_said(capsys, words):
     # main: "trainss: warning: invalid value encountered in divide" for each
-    status, out, err = run(capsys, "buffeting", *words)
+    status, _out, err = run(capsys, "buffeting", *words)
     assert status == 0 and "invalid value" not in err and "encountered" not in err
     if words[0] != "--strouhal":
         assert "the field is zero" in err and "every response is exactly 0" in err
@@ -196,7 +196,7 @@ def test_numbers_only_one_type_rule(field, value):
 def test_design_refuses_its_band_before_any_work(capsys, words, named):
     # main: the comfort objective accepted both; 5 million speeds solved two steady states (16 s) first
     clock = time.perf_counter()
-    status, out, err = run(capsys, "design-dampers", *words)
+    status, _out, err = run(capsys, "design-dampers", *words)
     assert status == 2 and named in err and time.perf_counter() - clock < 5.0
 
 
@@ -209,6 +209,6 @@ def test_the_undamped_train_is_marginal_and_its_response_unbounded(capsys):
     status, out, _ = run(capsys, "buffeting", "--preset", "sakuma2008-table1-vacuum", "--speeds", "100", "--json")
     data = json.loads(out)
     assert data["stability"] == ["marginal"] and data["stable"] == [False]
-    with pytest.raises(InputError, match="marginal .* grows without bound"):
+    with pytest.raises(InputError, match=r"marginal .* grows without bound"):
         simulate_buffeting(preset("sakuma2008-table1-vacuum", U=100.0), BuffetingForce(),
                            np.arange(0.0, 10.0, 0.01))

@@ -181,7 +181,8 @@ def test_a_stale_lock_is_taken_over_and_a_live_one_is_not(tmp_path, small_refere
 
 # ---- item 2: never delete what we did not create ------------------------------------------------
 def test_a_users_folder_named_like_the_checkpoints_survives(tmp_path, capsys):
-    # the scenario: mkdir victim.parts; echo x > victim.parts/important.txt; trainss stability-map ... --out victim
+    # the scenario: mkdir victim.parts; echo x > victim.parts/important.txt;
+    # trainss stability-map ... --out victim
     victim = tmp_path / "victim.parts"
     victim.mkdir()
     (victim / "important.txt").write_text("x\n")
@@ -424,7 +425,8 @@ def test_the_code_fingerprint_covers_every_module_of_the_package(tmp_path):
     copy = tmp_path / "trainss"
     shutil.copytree(package, copy, ignore=shutil.ignore_patterns("__pycache__"))
     assert sweep_module.source_digest(copy) == sweep_module._code_digest()
-    for module in ("_critical/onset_scan.py", "solvers.py", "_branches.py", "waves/dispersion_relation.py", "cli/_common.py"):
+    for module in ("_critical/onset_scan.py", "solvers.py", "_branches.py", "waves/dispersion_relation.py",
+                   "cli/_common.py"):
         changed = copy / module
         original = changed.read_text()
         changed.write_text(original + "\n# changed\n")

@@ -17,7 +17,7 @@ def test_points_keep_their_order_and_repeats():
 
 def test_grids_are_checked_not_sorted():
     np.testing.assert_array_equal(_checks.monotonic_grid("beta", [0.8, 0.5]), [0.8, 0.5])
-    with pytest.raises(ValueError, match="strictly increasing; t\\[2\\] = 1.0 follows 1.0"):
+    with pytest.raises(ValueError, match=r"strictly increasing; t\[2\] = 1.0 follows 1.0"):
         _checks.increasing_grid("t", [0.0, 1.0, 1.0])
     # the one normalisation: an onset scan runs upwards in speed
     np.testing.assert_array_equal(_checks.speed_scan("speeds", [20.0, 10.0, 0.0]), [0.0, 10.0, 20.0])

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import control
@@ -363,7 +364,7 @@ def test_comfort_classes_follow_the_scales():
     assert en12299_comfort_class([1.5, math.nan]).tolist() == ["comfortable", None]
     for scale in (EN12299_COMFORT_SCALE, SPERLING_COMFORT_SCALE):       # bands that tile [0, inf)
         assert scale[0][0] == 0 and scale[-1][1] == math.inf
-        assert all(a[1] == b[0] for a, b in zip(scale, scale[1:]))
+        assert all(a[1] == b[0] for a, b in itertools.pairwise(scale))
 
 
 @pytest.mark.parametrize("call, match", [
@@ -395,7 +396,8 @@ def test_comfort_classes_follow_the_scales():
      r"percentile = 100.0 .*\[0.1, 99.9\]"),
     (lambda: en12299_lateral_comfort_from_psd([1.0, 2.0], [0.1, 0.2], window_s=-5.0), r"window_s = -5.0"),
     (lambda: en12299_lateral_comfort_from_psd([1.0, 500.0], [0.1, 0.2], window_s=60.0,
-                                              weighting=control.tf([1.0], [1.0])), r"window_s = 60.0 s: sampling it 4096 times reaches"),
+                                              weighting=control.tf([1.0], [1.0])),
+     r"window_s = 60.0 s: sampling it 4096 times reaches"),
     (lambda: en12299_comfort_class(-1.0), r"n_mv = -1.0 is out of range"),
     (lambda: sperling_comfort_class(math.inf), r"wz = inf is out of range"),
 ])
@@ -405,7 +407,7 @@ def test_bad_input_is_a_clear_error(call, match):
 
 
 def test_weighting_must_be_a_siso_lti():
-    with pytest.raises(TypeError, match="not a control.LTI"):
+    with pytest.raises(TypeError, match=r"not a control.LTI"):
         weighting_gain(1.0, weighting=[1.0, 2.0])
     with pytest.raises(ValueError, match="SISO"):
         weighting_gain(1.0, weighting=control.tf([[[1]], [[1]]], [[[1, 1]], [[1, 2]]]))

@@ -117,7 +117,7 @@ def test_cli_programming_errors_keep_their_traceback(monkeypatch, capsys):
     import trainss.cli.modes as command
 
     for error in (TypeError("unsupported operand"), KeyError("f_hz"), ValueError("operands could not be broadcast")):
-        def broken(*args, **kwargs):
+        def broken(*args, error=error, **kwargs):
             raise error
 
         monkeypatch.setattr(command, "modes", broken)

@@ -170,8 +170,8 @@ def test_speeds_above_the_models_mach_range_are_flagged():
 
 
 @pytest.mark.parametrize("make, match", [
-    (lambda: buffeting_response(TABLE2, BuffetingForce(intensity=(1.0, 1.0))), r"intensity has 2 factor\(s\); "
-                                                                               r"the train has n_cars = 5"),
+    (lambda: buffeting_response(TABLE2, BuffetingForce(intensity=(1.0, 1.0))), (r"intensity has 2 factor\(s\); "
+                                                                               r"the train has n_cars = 5")),
     (lambda: BuffetingForce(intensity=(1.0, -1.0)), r"intensity\[1\] = -1.0"),
     (lambda: BuffetingForce(intensity=((1.0,),)), r"one factor per car"),
     (lambda: buffeting_response(TABLE2, BuffetingForce(table_f_hz=[1.0, 2.0], table_psd=[[1.0, 1.0]] * 3)),

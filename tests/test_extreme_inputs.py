@@ -25,7 +25,7 @@ TIMES = np.arange(0.0, 60.0, 0.01)
 
 def test_a_deeply_nested_toml_array_is_an_input_error(tmp_path, capsys):
     text = "k_f = " + "[" * 5000 + "]" * 5000 + "\n"
-    with pytest.raises(InputError, match="nests arrays .* deeper"):
+    with pytest.raises(InputError, match=r"nests arrays .* deeper"):
         TrainParameters.from_toml(text=text)
     config = tmp_path / "deep.toml"
     config.write_text(text)

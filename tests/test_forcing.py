@@ -20,7 +20,7 @@ def virtual_work_by_quadrature(params, force, t):
     k, w, f_e = 2 * np.pi / force.wavelength, 2 * np.pi * force.frequency, force.amplitude(params)
     out = []
     for centre, length in zip(params.car_centres(), params.per_car("car_length")):
-        def load(zeta):
+        def load(zeta, centre=centre):
             return f_e * math.cos(k * (centre + zeta) - w * t)
         half = length / 2
         fy = scipy.integrate.quad(load, -half, half, epsabs=1e-10 * f_e * half**2, epsrel=1e-12, limit=200)[0]
@@ -58,7 +58,8 @@ def test_equal_cars_match_part2_eqs_16_and_18():
 
 
 def test_dimensionless_amplitudes_of_table2():
-    # Eqs. (17), (19) evaluated by hand: Qy = 5.22e-3, Qa = -7.80e-2 (30 m); 8.18e-3, -8.26e-2 (33.3 m); 0, -6.15e-2 (25 m)
+    # Eqs. (17), (19) evaluated by hand: Qy = 5.22e-3, Qa = -7.80e-2 (30 m); 8.18e-3, -8.26e-2 (33.3 m);
+    # 0, -6.15e-2 (25 m)
     g = TABLE2.dimensionless()
     amp = force_amplitudes(TABLE2, [30.0, 33.3, 25.0])
     qy = amp.lateral / (g.k0 * g.a)

@@ -10,6 +10,7 @@ The last section keeps each defect that exploring found as one direct call (each
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import re
@@ -301,10 +302,8 @@ def test_public_functions_refuse_hostile_values_with_input_errors(name, monkeypa
     @settings(**(EXAMPLES | {"max_examples": 2 * EXAMPLES["max_examples"]}))
     @given(value=VALUES, field=st.sampled_from(FIELDS))
     def call(value, field):
-        try:
+        with contextlib.suppress(InputError):
             CALLS[name](value, field)
-        except InputError:
-            pass
 
     call()
 

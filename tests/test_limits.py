@@ -47,8 +47,8 @@ def test_a_range_of_1e18_points_is_refused_on_every_command(command, capsys, tmp
 @pytest.mark.parametrize("args, fragment", [
     (["response", "--wavelength", "30", "--set", "n_cars=10000000"], "integers 1..1000000"),
     (["response", "--wavelength", "30", "--set", "n_cars=500000", "--max-memory", "500M"],
-     "the sparse matrices of a 500000-car train would need about 2.53 GB of memory; the limit is 524 MB "
-     "(set by --max-memory)"),
+     ("the sparse matrices of a 500000-car train would need about 2.53 GB of memory; the limit is 524 MB "
+     "(set by --max-memory)")),
     (["modes", "--set", "n_cars=20000", "--max-memory", "8G"],
      "the dense 40000 x 40000 matrices of a 20000-car train would need about 51.2 GB"),
     (["onset", "--speeds", "0:10:5", "--set", "n_cars=5000", "--max-memory", "8G"],

@@ -64,7 +64,8 @@ trains = st.builds(
     beta=nonnegative(1.0), k_b=st.floats(1e4, 1e6), k_eta=nonnegative(1e5),
     k_theta=nonnegative(1e8), rho_f=nonnegative(2.0),
     tunnel_radius_ratio=st.one_of(st.floats(1.1, 10.0), st.just(math.inf)),
-    C_N=nonnegative(0.05), C_T=nonnegative(0.05), gamma=st.one_of(st.just(0.0), st.floats(-1.0, -1e-6), st.floats(1e-6, 1.0)),
+    C_N=nonnegative(0.05), C_T=nonnegative(0.05),
+    gamma=st.one_of(st.just(0.0), st.floats(-1.0, -1e-6), st.floats(1e-6, 1.0)),
     c_visc=nonnegative(0.1), U=nonnegative(200.0),
     f_t=nonnegative(1.0), f_n=nonnegative(1.0), C_b=nonnegative(0.3), C_D=nonnegative(0.3),
 ).map(lambda p: p.replace(k_f=p.k_b))

@@ -49,7 +49,8 @@ def test_a_zero_force_in_vacuum_says_so(capsys):
 def test_very_long_waves_reach_the_uniform_force_limit(wavelength):
     # lambda_E -> inf: every car feels the same lateral force 2 F_E l* and no moment; solved here
     # from those phasors directly (not through the shape factors)
-    train, force = preset("sakuma2008-table2"), TravellingForce(wavelength=wavelength).resolve(preset("sakuma2008-table2"))
+    train = preset("sakuma2008-table2")
+    force = TravellingForce(wavelength=wavelength).resolve(preset("sakuma2008-table2"))
     ss = steady_state(train, force)
     assert np.all(np.isfinite(ss.q_hat))
     uniform = np.zeros(2 * train.n_cars, dtype=complex)

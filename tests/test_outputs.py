@@ -179,9 +179,9 @@ def test_a_report_directory_of_an_earlier_version_is_recognised(reproduce_packag
 def test_a_second_run_on_one_folder_is_refused_while_the_first_runs(package, tmp_path):
     out = tmp_path / "rp"
     out.mkdir()
-    with OutputLock(out, "trainss.reproduce", out / "report.lock"):  # a live run (this process)
-        with pytest.raises(RunError, match="being written by another run"):
-            reproduce(out, only="figA", progress=False, package=package)
+    with (OutputLock(out, "trainss.reproduce", out / "report.lock"),  # a live run (this process)
+          pytest.raises(RunError, match="being written by another run")):
+        reproduce(out, only="figA", progress=False, package=package)
     assert sorted(p.name for p in out.iterdir()) == []
 
 
@@ -253,6 +253,6 @@ def test_a_figure_that_is_not_ours_is_refused_before_any_work(package, tmp_path)
     out = tmp_path / "rp"
     out.mkdir()
     (out / "figB.png").write_text("not ours")
-    with pytest.raises(InputError, match="figB.png exists and was not written by trainss"):
+    with pytest.raises(InputError, match=r"figB.png exists and was not written by trainss"):
         reproduce(out, only="figA,figB", progress=False, package=package)
     assert sorted(p.name for p in out.iterdir()) == ["figB.png"]

@@ -88,7 +88,8 @@ def test_table_values():
     t3 = preset("sakuma2008-table3")
     assert t3.c_f == t3.c_b == 0.0 and t3.C_N == 0.00644 and t3.C_T == 0.01288
     air = preset("sakuma2008-table1-air")
-    assert (air.tunnel_radius_ratio, air.rho_f, air.C_N, air.C_T, air.k_theta, air.U) == (2.24, 1.23, 0.01288, 0.01288, 0.0, 0.0)
+    assert (air.tunnel_radius_ratio, air.rho_f, air.C_N, air.C_T, air.k_theta, air.U) \
+        == (2.24, 1.23, 0.01288, 0.01288, 0.0, 0.0)
     vac = preset("sakuma2008-table1-vacuum")
     assert vac.rho_f == 0.0 and math.isinf(vac.tunnel_radius_ratio) and vac.c_f == vac.c_eta == 0.0
     assert paper_k0("sakuma2008-table2") == t2.k_b and paper_k0("sakuma2008-table3") == 1.0e4

@@ -43,7 +43,7 @@ def test_plant_poles_equal_second_order_eigenvalues(name):
     poles = control.poles(plant(params))
     ref = _quadratic_eigenvalues(assemble(params))
     assert _match(poles, ref) < 1e-8 * np.abs(ref).max()
-    wn, zeta, p = control.damp(plant(params), doprint=False)
+    wn, _zeta, p = control.damp(plant(params), doprint=False)
     np.testing.assert_allclose(np.sort(np.abs(p)), np.sort(wn))
 
 
@@ -238,7 +238,7 @@ def test_design_plant_rejects_bad_input_before_work():
         plant(params, outputs=("floor", "velocities"))
     with pytest.raises(ValueError, match=r"actuators entry = 6 is out of range; allowed range: integers 1..5"):
         plant(params, inputs="actuators", actuators=[6])
-    with pytest.raises(ValueError, match="actuators entry = 1.5"):
+    with pytest.raises(ValueError, match=r"actuators entry = 1.5"):
         plant(params, inputs="actuators", actuators=[1.5])
     with pytest.raises(TypeError, match="actuators"):
         plant(params, inputs="actuators", actuators=5)

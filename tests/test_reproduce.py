@@ -199,12 +199,12 @@ def test_only_two_analyses_rows_parse(fake_package, tmp_path):
     assert ("10 rows: 5 paper-quantitative (2 yes, 3 no); 1 paper-qualitative (0 agrees, 1 contradicts); "
             "1 verification (1 pass, 0 fail); 1 context; 2 not-comparable; 0 failed; "
             "2 disagreements without a note.") in md
-    table = [line for line in md.splitlines() if line.startswith("| fig01") or line.startswith("| stab")]
+    table = [line for line in md.splitlines() if line.startswith(("| fig01", "| stab"))]
     # 4 disagreements listed first, then each row once in its kind's section
     assert len(table) == 4 + 10
     assert sum("UNEXPLAINED" in line for line in table) == 2 * 2  # 12 vs 10 and NaN, in both tables
     numbers = md[md.index("## The paper's numbers"):md.index("## The paper's claims")]
-    number_lines = [line for line in numbers.splitlines() if line.startswith("| fig01") or line.startswith("| stab")]
+    number_lines = [line for line in numbers.splitlines() if line.startswith(("| fig01", "| stab"))]
     assert len(number_lines) == 5
     # 9 columns in every line: the pipe in a quantity is escaped
     assert all(len(re.split(r"(?<!\\)\|", line)) == 9 + 2 for line in number_lines)

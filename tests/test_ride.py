@@ -75,7 +75,10 @@ def body_row(layout, j, zeta, height, cg_height):
 
 
 def direct_track_psds(params, track, f):
-    """PSDs of y, phi, the secondary strokes and the floor accelerometers, by (K - w^2 M + i w C) q = (B_K + i w B_C) u."""
+    """PSDs of y, phi, the secondary strokes and the floor accelerometers.
+
+    By (K - w^2 M + i w C) q = (B_K + i w B_C) u.
+    """
     mats = assemble(params)
     B_K, B_C = track_input(params)
     layout = coordinate_layout(params)
@@ -99,7 +102,8 @@ def direct_track_psds(params, track, f):
                 out["stroke"][j, side, k] = abs(stroke) ** 2 * S_y[k]
             for p, zeta in enumerate((layout.front_zeta[j], 0.0, layout.rear_zeta[j])):
                 # a body-fixed accelerometer: the floor's acceleration minus g phi
-                a = -w * w * body_row(layout, j, zeta, params.floor_height, h_cg) @ q - params.gravity * q[layout.phi[j]]
+                row = body_row(layout, j, zeta, params.floor_height, h_cg)
+                a = -w * w * row @ q - params.gravity * q[layout.phi[j]]
                 out["accel"][j, p, k] = abs(a) ** 2 * S_y[k]
     return out
 

@@ -66,7 +66,7 @@ def test_finite_train_approaches_infinite_divergence_at_k_pi():
     # every pattern at least 2 beta^2 k_b l*^2 of yaw stiffness per car, and the alternating
     # (k = pi) yaw pattern loads no coupler, so for every N the first onset is this divergence.
     speeds = np.arange(0.0, 601.0, 20.0)
-    infinite = [o for o in wave_loci(TABLE1_AIR, math.pi, speeds).onsets if o.type == "divergence"][0]
+    infinite = next(o for o in wave_loci(TABLE1_AIR, math.pi, speeds).onsets if o.type == "divergence")
     closed = one_car_divergence_speed(TABLE1_AIR)
     assert infinite.U_mps == pytest.approx(closed, rel=1e-6)
     errors = []

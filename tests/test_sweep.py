@@ -72,7 +72,7 @@ def test_map_critical_speeds_are_where_dense_eigenvalues_cross():
     for c_n in ds["C_N"].values:
         train = TABLE1_AIR.replace(n_cars=3, C_N=float(c_n))
         critical = float(ds["critical_speed"].sel(C_N=c_n))
-        growth = lambda U: np.linalg.eigvals(first_order(assemble(train.replace(U=U)))[0]).real.max()  # noqa: E731
+        growth = lambda U, train=train: np.linalg.eigvals(first_order(assemble(train.replace(U=U)))[0]).real.max()  # noqa: E731
         assert growth(critical * (1 - 1e-4)) < 0 < growth(critical * (1 + 1e-4)), f"C_N = {c_n}"
 
 

@@ -58,7 +58,7 @@ def test_never_more_threads_than_the_user_allowed(two_threads):
 
 def test_the_limit_is_restored_after_an_exception(two_threads):
     with pytest.raises(ZeroDivisionError), one_blas_thread():
-        1 / 0
+        _ = 1 / 0
     assert _blas_threads() == 2 and _threads._state["depth"] == 0
 
 

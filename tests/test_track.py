@@ -77,7 +77,7 @@ def test_the_temporal_psd_keeps_the_variance_at_every_speed():
     track = TrackIrregularity("german-low", wavelengths_m=(1.0, 200.0))
     for U in (30.0, 83.3, 120.0):
         lo, hi = U / 200.0, U / 1.0
-        quad, _ = scipy.integrate.quad(lambda x: math.exp(x) * float(track.temporal_psd(U, math.exp(x))),
+        quad, _ = scipy.integrate.quad(lambda x, U=U: math.exp(x) * float(track.temporal_psd(U, math.exp(x))),
                                        math.log(lo), math.log(hi), epsabs=0, epsrel=1e-12, limit=200)
         assert quad == pytest.approx(track.variance(), rel=1e-10)
 
@@ -128,7 +128,7 @@ def test_a_realisation_is_the_frozen_field_under_every_wheelset():
     track = TrackIrregularity("german-low", wavelengths_m=(2.0, 150.0))
     sample = track.realisation(train, timepts, seed=4)
     assert np.array_equal(sample.inputs, track.realisation(train, timepts, seed=4).inputs)
-    y, psi = sample.y_t, sample.psi_t
+    y = sample.y_t
     for w in range(1, layout.n_wheelsets):
         lag = int(round((layout.wheelset_x[w] - layout.wheelset_x[0]) / (train.U * dt)))
         np.testing.assert_allclose(y[lag:, w], y[:-lag, 0], rtol=0, atol=1e-12 * np.abs(y).max())

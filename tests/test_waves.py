@@ -360,7 +360,7 @@ def test_cli_bands_and_loci_json(capsys):
     assert main(["bands", "--preset", "sakuma2008-table1-vacuum", "--set", "k_theta=3e7", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert [b["mode"] for b in out["bands"]] == [1, 2]
-    (lo, hi), _ = _closed_form_edges(VACUUM)
+    (lo, _hi), _ = _closed_form_edges(VACUUM)
     assert out["bands"][0]["f_min_hz"] == pytest.approx(lo, rel=1e-9)
     assert set(out["bands"][0]) >= {"kind", "f_max_hz", "cph_min_mps", "cgp_max_mps"}
     assert main(["loci", "--preset", "sakuma2008-table1-air", "--k", "3.14159", "--speeds", "0:600:5",

@@ -43,7 +43,7 @@ def check_params(value: Any, name: str = "params") -> TrainParameters:
     Traceback (most recent call last):
     ...
     trainss.errors.InputTypeError: params = 'sakuma2008-table2' is not a TrainParameters; build one with trainss.preset(...) or trainss.TrainParameters(...)
-    """
+    """  # noqa: E501 - a doctest's output: the message is one line
     return check_instance(name, value, TrainParameters,
                           "build one with trainss.preset(...) or trainss.TrainParameters(...)")
 
@@ -63,7 +63,7 @@ def check_paper_car(params: TrainParameters, what: str, reason: str = "") -> Tra
     Traceback (most recent call last):
     ...
     trainss.errors.InputError: design_band is not yet available for BogieTrainParameters (its frequency band is the paper car's free waves); it takes the paper's car, a TrainParameters
-    """
+    """  # noqa: E501 - a doctest's output: the message is one line
     check_params(params)
     if isinstance(params, BogieTrainParameters):
         because = f" ({reason})" if reason else ""

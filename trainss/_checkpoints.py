@@ -20,6 +20,7 @@ Only files we created (by name pattern, inside a directory we marked) are ever r
 
 from __future__ import annotations
 
+import contextlib
 import datetime
 import hashlib
 import io
@@ -178,7 +179,7 @@ class OutputLock:
     trainss.errors.RunError: ...map.nc is being written by another run (example, pid ... on ..., started ...); wait for it to finish, or choose another output
     >>> out.with_name("map.nc.lock").exists()
     False
-    """
+    """  # noqa: E501 - a doctest's output: the message is one line
 
     def __init__(self, out: Path, program: str, path: Path | None = None):
         self.out = out
@@ -248,10 +249,8 @@ class OutputLock:
         moved = self._read(aside)
         if moved is not None and moved["token"] != owner["token"]:
             # a live run's fresh lock: put it back (link fails if yet another run holds one)
-            try:
+            with contextlib.suppress(FileExistsError):
                 os.link(aside, self.path)
-            except FileExistsError:
-                pass
             aside.unlink(missing_ok=True)
             return
         aside.unlink(missing_ok=True)
@@ -313,7 +312,7 @@ class Checkpoints:
     >>> store.remove()
     >>> sorted(p.name for p in out.parent.iterdir())
     []
-    """
+    """  # noqa: E501 - a doctest's output: the message is one line
 
     def __init__(self, out: Path, description: dict[str, Any]):
         self.out, self.directory = out, out.with_name(out.name + ".parts")
@@ -416,7 +415,5 @@ class Checkpoints:
         if not self.directory.is_dir() or self._manifest() is None:
             return
         self._remove_ours()
-        try:
+        with contextlib.suppress(OSError):  # a file of someone else's: leave it and the directory
             self.directory.rmdir()
-        except OSError:  # a file of someone else's: leave it and the directory
-            pass

@@ -454,7 +454,7 @@ def monotonic_grid(name: str, values: Any, *, low: float = -math.inf, high: floa
     Traceback (most recent call last):
     ...
     trainss.errors.InputError: beta = [0.5, 0.4, 0.6] is not strictly monotonic; give strictly increasing or strictly decreasing values
-    """
+    """  # noqa: E501 - a doctest's output: the message is one line
     array = real_points(name, values, low=low, high=high, unit=unit, min_size=min_size)
     with np.errstate(over="ignore", invalid="ignore"):  # huge values of either sign: their order is what counts
         steps = np.diff(array)

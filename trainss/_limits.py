@@ -32,9 +32,9 @@ from .errors import InputError, TooLargeError
 __all__ = ["MAX_CARS", "MAX_GRID_POINTS", "MAX_PHASE", "MEMORY_ENV", "BUFFETING_GRID_POINTS", "BUFFETING_CHUNK_POINTS",
            "BUFFETING_RECORD_VALUES", "BUFFETING_PSD_VALUES", "CORCOS_MAX_CARS", "H2_MAX_CARS", "MAX_CHECK_SPEEDS",
            "MAX_ACTIVE_STATES", "memory_limit", "memory_limit_override", "parse_size", "format_size", "require_memory",
-           "require_at_most", "require_points", "require_count", "require_cars", "require_h2_cars", "require_h2_states", "dense_state_bytes",
-           "locus_bytes", "dense_dof_bytes", "banded_bytes", "design_bytes", "wave_point_bytes", "buffeting_bytes",
-           "stability_map_bytes", "buffeting_result_bytes", "buffeting_report_bytes"]
+           "require_at_most", "require_points", "require_count", "require_cars", "require_h2_cars", "require_h2_states",
+           "dense_state_bytes", "locus_bytes", "dense_dof_bytes", "banded_bytes", "design_bytes", "wave_point_bytes",
+           "buffeting_bytes", "stability_map_bytes", "buffeting_result_bytes", "buffeting_report_bytes"]
 
 MAX_CARS = 1_000_000
 """Largest train: a banded steady-state solve of a million cars takes about 2.5 GB and 10 s;
@@ -216,7 +216,7 @@ def require_memory(what: str, nbytes: float) -> None:
     Traceback (most recent call last):
     ...
     trainss.errors.TooLargeError: modes of a 100000-car train would need about 25 TB of memory; the limit is 1 GB (set by --max-memory); raise it with --max-memory SIZE or TRAINSS_MAX_MEMORY=SIZE (e.g. 64G) if this machine really has the memory
-    """
+    """  # noqa: E501 - a doctest's output: the message is one line
     limit, source = _limit_and_source()
     if nbytes > limit:
         raise TooLargeError(f"{what} would need about {format_size(nbytes)} of memory; the limit is "
@@ -253,7 +253,7 @@ def require_points(name: str, count: float) -> None:
     Traceback (most recent call last):
     ...
     trainss.errors.TooLargeError: --speeds has 1e+18 points; the limit is 10000000 points (a coarser STEP or a shorter range)
-    """
+    """  # noqa: E501 - a doctest's output: the message is one line
     require_count(name, count, MAX_GRID_POINTS, "points", "a coarser STEP or a shorter range")
 
 
@@ -280,7 +280,7 @@ def require_count(what: str, count: float, limit: float, unit: str, remedy: str)
     Traceback (most recent call last):
     ...
     trainss.errors.TooLargeError: the frequency grid at U = 100 m/s has 3e+05 points; the limit is 200000 points (lower grid_density)
-    """
+    """  # noqa: E501 - a doctest's output: the message is one line
     require_at_most(count, limit, f"{what} has {count:.3g} {unit}; the limit is {limit:.0f} {unit} ({remedy})")
 
 
@@ -305,7 +305,7 @@ def require_cars(n_cars: int, limit: int, what: str, why: str) -> None:
     Traceback (most recent call last):
     ...
     trainss.errors.TooLargeError: n_cars = 65 is out of range for coherence = 'corcos'; allowed range 1..64 (every pair of cars coupled)
-    """
+    """  # noqa: E501 - a doctest's output: the message is one line
     require_at_most(n_cars, limit, f"n_cars = {n_cars} is out of range for {what}; allowed range 1..{limit} ({why})")
 
 
@@ -319,7 +319,7 @@ def require_h2_cars(n_cars: int, what: str) -> None:
     Traceback (most recent call last):
     ...
     trainss.errors.TooLargeError: n_cars = 9 is out of range for objective='h2'; allowed range 1..8 (the Lyapunov solve has (4N)^2 unknowns)
-    """
+    """  # noqa: E501 - a doctest's output: the message is one line
     require_cars(n_cars, H2_MAX_CARS, what, "the Lyapunov solve has (4N)^2 unknowns")
 
 
@@ -337,7 +337,7 @@ def require_h2_states(n_states: int, what: str) -> None:
     Traceback (most recent call last):
     ...
     trainss.errors.TooLargeError: the train's first-order model has 42 states for objective='h2'; allowed range 1..32 (the Lyapunov solve has n^2 unknowns)
-    """
+    """  # noqa: E501 - a doctest's output: the message is one line
     limit = 4 * H2_MAX_CARS
     require_at_most(n_states, limit, f"the train's first-order model has {n_states} states for {what}; allowed range "
                                      f"1..{limit} (the Lyapunov solve has n^2 unknowns)")

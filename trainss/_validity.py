@@ -128,7 +128,7 @@ def speed_warning(speed_mps: float) -> str:
     ''
     >>> print(speed_warning(340.0))
     U = 340 m/s is Mach 1.00 (c = 340.3 m/s), above the model's range Mach 0.9 (306.3 m/s): its incompressible flow is indicative only there
-    """
+    """  # noqa: E501 - a doctest's output: the message is one line
     mach = float(speed_mps) / SPEED_OF_SOUND_MPS
     if not math.isfinite(mach) or mach <= MACH_LIMIT:
         return ""
@@ -159,4 +159,5 @@ def speed_footnote(scale: float = 1.0, unit: str = "m/s") -> str:
     >>> print(speed_footnote(3.6, "km/h"))
     * above the model's range Mach 0.9 (1103 km/h): its incompressible flow is indicative only there
     """
-    return f"* above the model's range {_RANGE.format(limit=MACH_LIMIT, speed=MACH_LIMIT * SPEED_OF_SOUND_MPS * scale, unit=unit)}"
+    limit = _RANGE.format(limit=MACH_LIMIT, speed=MACH_LIMIT * SPEED_OF_SOUND_MPS * scale, unit=unit)
+    return f"* above the model's range {limit}"

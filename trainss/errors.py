@@ -63,7 +63,7 @@ class TooLargeError(InputError):
     ... except TooLargeError as exc:
     ...     print(exc)
     n_cars = 1e+300 is out of range; allowed range: integers 1..1000000 (a longer train does not fit any machine this code runs on)
-    """
+    """  # noqa: E501 - a doctest's output: the message is one line
 
 
 class RunError(RuntimeError):

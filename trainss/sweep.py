@@ -366,7 +366,7 @@ def _dataset(params: TrainParameters, axes: dict[str, np.ndarray], results: dict
               for key in ("eigenvalues", "critical_speed", "onset_type", "critical_f_hz", "unstable_count")}
     n_u = axes["U"].size if "U" in axes else 1
     eigs = merged["eigenvalues"].reshape(column_shape + (n_u, n_modes))
-    order = [name for name in axes]  # the Dataset's dimension order is the sweep's
+    order = list(axes)  # the Dataset's dimension order is the sweep's
     position = others + (["U"] if "U" in axes else [])
     growing = merged["unstable_count"].reshape(column_shape + (n_u,))
     if "U" in axes:
@@ -542,7 +542,7 @@ def stability_map(params: TrainParameters, sweep: Mapping[str, Iterable[float]],
     axes = _check_sweep(params, sweep)
     without = tuple(sorted(resolve_terms(without)))
     if speeds is None:
-        speeds = axes["U"] if "U" in axes else DEFAULT_SPEEDS
+        speeds = axes.get("U", DEFAULT_SPEEDS)
     speeds = speed_scan("speeds", speeds)
     if "U" in axes and not (speeds.shape == axes["U"].shape and np.array_equal(speeds, axes["U"])):
         # the onsets must be those of the grid whose max_real_part the map holds, or the file

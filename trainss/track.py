@@ -230,7 +230,7 @@ class TrackIrregularity:
     def _cumulative(self, omega: float) -> float:
         """The spectrum's variance between 0 and Omega (no band limits), m^2, in closed form."""
         if self.spectrum == "table":
-            nodes, values = np.asarray(self.table_wavenumber_radpm), np.asarray(self.table_psd)
+            nodes = np.asarray(self.table_wavenumber_radpm)
             top = min(max(omega, nodes[0]), nodes[-1])
             edges = np.append(nodes[nodes < top], top)
             low_s = self._unlimited_psd(edges[:-1])

@@ -158,9 +158,9 @@ def write_api(docs_dir: Path, package: str = PACKAGE) -> list[Entry]:
         if entry.qualname.rpartition(".")[0] == package:
             groups.setdefault(entry.module, []).append(entry.qualname)
     index = [_title("API reference"),
-             f"Everything ``import {package}`` gives (``{package}.__all__``: {len(exported_names(root))} names), "
+             (f"Everything ``import {package}`` gives (``{package}.__all__``: {len(exported_names(root))} names), "
              "grouped by the module that defines it, then every public module with its own names. "
-             "Each page is generated from the docstrings.\n"]
+             "Each page is generated from the docstrings.\n")]
     for home, names in groups.items():
         about = "" if home == package else \
             plain_text_lines([_first_line(importlib.import_module(home))])[0] + f" (:doc:`{home}`).\n"

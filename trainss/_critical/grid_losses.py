@@ -136,7 +136,7 @@ def losses(model: SpeedModel, speeds: np.ndarray, *, bisect: bool = False) -> li
         lo, hi = float(speeds[i]), float(speeds[i + 1])
         rise = int(counts[i + 1] - counts[i])
         if not bisect:
-            crossings, scale = _crossings_in(pencil, model, lo, hi, spectra[i + 1], divergences)
+            crossings, _scale = _crossings_in(pencil, model, lo, hi, spectra[i + 1], divergences)
             ups = [c for c in crossings if c.slope.real > 0]
             # accepted when the crossings are all losses and account for the whole rise
             if len(ups) == len(crossings) and sum(2 if c.kind == "flutter" else 1 for c in ups) == rise:

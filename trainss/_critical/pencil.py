@@ -74,10 +74,7 @@ class Pencil:
 def _solve(J, rhs: np.ndarray) -> np.ndarray | None:
     """Solve a bordered Newton system; None when it is singular."""
     try:
-        if sp.issparse(J):
-            out = spla.splu(J.tocsc()).solve(rhs)
-        else:
-            out = np.linalg.solve(J, rhs)
+        out = spla.splu(J.tocsc()).solve(rhs) if sp.issparse(J) else np.linalg.solve(J, rhs)
     except (np.linalg.LinAlgError, RuntimeError):
         return None
     return out if np.all(np.isfinite(out)) else None

@@ -36,6 +36,7 @@ none does.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -208,7 +209,7 @@ class _Node:
             T, Z, k = scipy.linalg.schur(X.astype(complex), output="complex", sort=fast)
             T11, T12, T22 = T[:k, :k], T[:k, k:], T[k:, k:]
             Y = scipy.linalg.solve_sylvester(T11, -T22, -T12) if k else np.zeros((0, T22.shape[0]))
-            values, V2 = np.linalg.eig(T22)
+            _values, V2 = np.linalg.eig(T22)
             W2 = np.linalg.inv(V2)
         except (np.linalg.LinAlgError, ValueError):
             return
@@ -290,7 +291,7 @@ def certify(schedule: Schedule, lo: float, hi: float) -> Certificate:
     sampled = schedule.dt is not None
     pieces = _pieces(schedule, lo, hi)
     failed, nodes, smallest = [], 0, math.inf
-    for a, b in zip(pieces[:-1], pieces[1:]):
+    for a, b in itertools.pairwise(pieces):
         if b <= a:
             continue
         piece = _Piece(schedule, a, b)

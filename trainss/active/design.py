@@ -295,15 +295,14 @@ class ActiveDesign:
         >>> sorted(d.to_dict())[:3]
         ['actuators', 'cars', 'certificate']
         """
-        cars_out = []
-        for j in range(self.params.n_cars):
-            cars_out.append({"car": j + 1,
-                             "a_wd_rms_mps2": {
-                                 "passive": dict(zip(FLOOR_POINTS, self.passive_wd_rms_mps2[j].tolist())),
-                                 "active": dict(zip(FLOOR_POINTS, self.active_wd_rms_mps2[j].tolist()))},
-                             "ratio": dict(zip(FLOOR_POINTS, self.wd_ratio[j].tolist())),
-                             "stroke_rms_m": {"passive": self.passive_stroke_rms_m[j].tolist(),
-                                              "active": self.active_stroke_rms_m[j].tolist()}})
+        cars_out = [{"car": j + 1,
+                     "a_wd_rms_mps2": {
+                         "passive": dict(zip(FLOOR_POINTS, self.passive_wd_rms_mps2[j].tolist())),
+                         "active": dict(zip(FLOOR_POINTS, self.active_wd_rms_mps2[j].tolist()))},
+                     "ratio": dict(zip(FLOOR_POINTS, self.wd_ratio[j].tolist())),
+                     "stroke_rms_m": {"passive": self.passive_stroke_rms_m[j].tolist(),
+                                      "active": self.active_stroke_rms_m[j].tolist()}}
+                    for j in range(self.params.n_cars)]
         actuators = [{"car": car, "front_rms_n": float(f), "rear_rms_n": float(r)}
                      for car, (f, r) in zip(self.actuators, self.actuator_rms_n)]
         worst = int(np.argmax(self.closed_loop_abscissa))
@@ -529,7 +528,8 @@ def _per_speed(schedule: Schedule, params: TrainParameters, field: BuffetingForc
         c = crest_factor(crossings, duration)
         n_acc = 3 * n_c
         comfort[i] = rms[:n_acc].reshape(n_c, 3)
-        stroke[i], stroke_crest[i] = rms[n_acc:n_acc + 2 * n_a].reshape(n_a, 2), c[n_acc:n_acc + 2 * n_a].reshape(n_a, 2)
+        stroke[i] = rms[n_acc:n_acc + 2 * n_a].reshape(n_a, 2)
+        stroke_crest[i] = c[n_acc:n_acc + 2 * n_a].reshape(n_a, 2)
         force[i], crest[i] = rms[n_acc + 2 * n_a:].reshape(n_a, 2), c[n_acc + 2 * n_a:].reshape(n_a, 2)
         forces = np.asarray(index[n_acc + 2 * n_a:])
         worst = forces[np.argmax(stats.rms[forces])]
@@ -800,8 +800,9 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
         open_loop_abscissa=opened, closed_loop_abscissa=closed,
         critical_speed_passive_mps=float(passive_critical[0]), critical_type_passive=passive_critical[1],
         critical_speed_active_mps=active_critical[0], critical_type_active=active_critical[1],
-        critical_scan_max_mps=float(scan_max), field=field_, closed_loop_stable=flags, hardware=hardware_, sensor_noise=dict(layout.noise),
-        schedule=schedule, per_speed=per_speed, robustness=robust, certificate=certificate, tuning=tuning)
+        critical_scan_max_mps=float(scan_max), field=field_, closed_loop_stable=flags, hardware=hardware_,
+        sensor_noise=dict(layout.noise), schedule=schedule, per_speed=per_speed, robustness=robust,
+        certificate=certificate, tuning=tuning)
 
 
 def _rms_of(response, names: list[str]) -> np.ndarray:

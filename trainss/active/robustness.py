@@ -252,8 +252,8 @@ def _channel_loops(L: np.ndarray) -> np.ndarray:
             out[:, i] = L[:, 0, 0]
             continue
         L_oo = L[:, others][:, :, others]
-        out[:, i] = L[:, i, i] - np.einsum("wk,wk->w", L[:, i, others],
-                                           np.linalg.solve(np.eye(n - 1)[None] + L_oo, L[:, others, i][..., None])[..., 0])
+        solved = np.linalg.solve(np.eye(n - 1)[None] + L_oo, L[:, others, i][..., None])[..., 0]
+        out[:, i] = L[:, i, i] - np.einsum("wk,wk->w", L[:, i, others], solved)
     return out
 
 

@@ -119,7 +119,8 @@ def generalized_plant(model: DesignModel, layout: Layout, sigma: float) -> Gener
     n, n_y = model.A.shape[0], model.C_m.shape[0]
     return GeneralizedPlant(A=model.A + sigma * np.eye(n), B1=np.hstack([model.G, np.zeros((n, n_y))]),
                             B2=model.B_u, C1=model.C_z, C2=model.C_m, D12=model.D_z,
-                            D21=np.hstack([np.zeros((n_y, model.G.shape[1])), np.diag(np.sqrt(noise_intensity(layout)))]),
+                            D21=np.hstack([np.zeros((n_y, model.G.shape[1])),
+                                           np.diag(np.sqrt(noise_intensity(layout)))]),
                             D22=model.D_m)
 
 
@@ -515,7 +516,7 @@ class Schedule:
         >>> d.schedule.loop_matrix(75.0).shape
         (12, 12)
         """
-        A_k, B_k, C_k, D_k = self.controller_matrices(U, hold, near)
+        A_k, B_k, C_k, _D_k = self.controller_matrices(U, hold, near)
         if self.dt is None:
             p = self.loop_plant(U)
             return close(p.A, p.B_u, p.C_y, p.D_yu, A_k, B_k, C_k)

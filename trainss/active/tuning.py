@@ -145,7 +145,7 @@ def _variances(zF, P_zu, P_yu, yF, point, gains, w, dt, weights):
     def column(values):
         return casadi.DM(np.ascontiguousarray(values, dtype=float).reshape(-1, 1))
 
-    n_f, n_z, rank = zF.shape
+    _n_f, n_z, rank = zF.shape
     n_u = P_zu.shape[2]
     if dt is None:
         omega = column(point.imag)

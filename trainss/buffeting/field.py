@@ -425,15 +425,16 @@ class BuffetingForce:
             scale = self._similarity(U)
             low, high = self.table_f_hz[0] * scale, self.table_f_hz[-1] * scale
             if not (1 / big <= low and high <= big):
-                raise InputError(f"the table's frequencies scaled to U = {U:g} m/s, {low:.3g}-{high:.3g} Hz, are out of "
-                                 f"range, allowed range [{1 / big:g}, {big:g}] Hz; table_speed_mps = "
+                raise InputError(f"the table's frequencies scaled to U = {U:g} m/s, {low:.3g}-{high:.3g} Hz, are "
+                                 f"out of range, allowed range [{1 / big:g}, {big:g}] Hz; table_speed_mps = "
                                  f"{self.table_speed_mps!r} m/s is too far from U")
             variance = float(np.trapezoid(self._table(), self.table_f_hz).max()) * scale**4 if scale < big**0.25 \
                 else math.inf
             if not 1 / (2 * big * big) <= variance <= big * big / 2:
                 raise InputError(f"the table's variance scaled to U = {U:g} m/s is {variance:.3g} (N/m)^2, out of "
                                  f"range, allowed range [{1 / (2 * big * big):g}, {big * big / 2:g}] (N/m)^2 (RMS "
-                                 f"forces of 1/{big:g} to {big:g} N/m); scale table_psd or give table_speed_mps nearer U")
+                                 f"forces of 1/{big:g} to {big:g} N/m); scale table_psd or give table_speed_mps "
+                                 "nearer U")
             self._check_wavelengths(params, U, V_E, high, f"the table's top frequency table_f_hz[-1] = "
                                     f"{self.table_f_hz[-1]!r} Hz (at U = {U:g} m/s: {high:.3g} Hz)")
             return U
@@ -450,11 +451,11 @@ class BuffetingForce:
         pressure = 0.5 * params.rho_f * params.radius * U * U
         amplitude = self.C_E * pressure
         if amplitude != 0 and not 1 / big <= amplitude <= big:
-            raise InputError(f"the field's force amplitude F_E = C_E rho_f a U^2 / 2 = {amplitude:.3g} N/m {at} is out of "
-                             f"range, allowed 0 or [{1 / big:g}, {big:g}] N/m; {at} rho_f = {params.rho_f!r} kg/m^3 "
-                             f"allows C_E in [{1 / big / pressure:.3g}, {big / pressure:.3g}] and C_E = {self.C_E!r} "
-                             f"allows rho_f in [{params.rho_f / amplitude / big:.3g}, {params.rho_f / amplitude * big:.3g}]"
-                             " kg/m^3 (or 0)")
+            raise InputError(f"the field's force amplitude F_E = C_E rho_f a U^2 / 2 = {amplitude:.3g} N/m {at} is "
+                             f"out of range, allowed 0 or [{1 / big:g}, {big:g}] N/m; {at} rho_f = {params.rho_f!r} "
+                             f"kg/m^3 allows C_E in [{1 / big / pressure:.3g}, {big / pressure:.3g}] and "
+                             f"C_E = {self.C_E!r} allows rho_f in [{params.rho_f / amplitude / big:.3g}, "
+                             f"{params.rho_f / amplitude * big:.3g}] kg/m^3 (or 0)")
         top = f_E * math.exp(spread)
         self._check_wavelengths(params, U, V_E, top, f"the band's top f_E exp(8 s) = {top:.3g} Hz (strouhal = "
                                 f"{self.strouhal!r}, log_width = {self.log_width!r}{{width_hint}})",

@@ -12,6 +12,7 @@ whether the train has a stationary response at all.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -60,7 +61,7 @@ def _base_grid(lo: float, hi: float, step: float, knots: np.ndarray) -> np.ndarr
     require_count(f"the table's {inside.size + 1} intervals in the band {lo:.4g}-{hi:.4g} Hz",
                   (inside.size + 1) * _KNOT_INTERVAL_POINTS, BUFFETING_GRID_POINTS, "points", "a shorter table")
     fewest = _KNOT_INTERVAL_POINTS if knots.size else 2
-    return np.concatenate([_log_grid(a, b, step, fewest) for a, b in zip(edges[:-1], edges[1:])])
+    return np.concatenate([_log_grid(a, b, step, fewest) for a, b in itertools.pairwise(edges)])
 
 
 def _modal_points(f_d: np.ndarray, sigma: np.ndarray, log_step: float, sinh_step: float) -> np.ndarray:

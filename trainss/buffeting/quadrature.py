@@ -153,8 +153,8 @@ def comfort_quadrature(params: TrainParameters, force: BuffetingForce, speeds: A
     >>> quad.phasors[0].shape[1], bool((quad.weights[0] >= 0).all())
     (10, True)
     """
-    check_paper_car(params, "comfort_quadrature", "its block solves hold the paper car's 2 x 2 blocks; use lti_response "
-                    "on a trainss.plant")
+    check_paper_car(params, "comfort_quadrature",
+                    "its block solves hold the paper car's 2 x 2 blocks; use lti_response on a trainss.plant")
     if not isinstance(force, BuffetingForce):
         raise InputTypeError(f"force = {force!r} is not a BuffetingForce")
     if force.coherence != "frozen":

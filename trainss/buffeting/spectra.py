@@ -284,7 +284,7 @@ def _rms(f: np.ndarray, psds: list[np.ndarray], knots: np.ndarray) -> list[np.nd
 def _check_sperling_lines(params: TrainParameters, force: BuffetingForce, resolution: float) -> None:
     """The classic Wz's lines up to the band's top (at the fastest speed, where it is highest) within
     `trainss.SPERLING_MAX_LINES`, or a refusal that names the field's parameter that sets the top."""
-    lo, hi = force.band_hz(params)
+    _lo, hi = force.band_hz(params)
     lines = hi / resolution + 0.5
     if lines <= SPERLING_MAX_LINES:
         return
@@ -730,8 +730,8 @@ def buffeting_response(params: TrainParameters, force: BuffetingForce | None = N
     >>> np.round(r.a_wd_rms_mps2[0, :, 1], 3)         # centre of each car, m/s^2
     array([0.077, 0.078, 0.078, 0.078, 0.077])
     """
-    check_paper_car(params, "buffeting_response", "its block solves hold the paper car's 2 x 2 blocks; use lti_response "
-                    "on a trainss.plant")
+    check_paper_car(params, "buffeting_response",
+                    "its block solves hold the paper car's 2 x 2 blocks; use lti_response on a trainss.plant")
     force = BuffetingForce() if force is None else force
     if not isinstance(force, BuffetingForce):
         raise InputTypeError(f"force = {force!r} is not a BuffetingForce")
@@ -739,7 +739,8 @@ def buffeting_response(params: TrainParameters, force: BuffetingForce | None = N
     density = real_scalar("grid_density", grid_density, low=GRID_DENSITY_RANGE[0], high=GRID_DENSITY_RANGE[1])
     for name, flag in (("keep_psd", keep_psd), ("en12299", en12299), ("modes", modes), ("progress", progress)):
         if not isinstance(flag, (bool, np.bool_)) and not (name == "keep_psd" and flag is None):
-            raise InputTypeError(f"{name} = {flag!r:.60} is not True or False" + (" or None" if name == "keep_psd" else ""))
+            raise InputTypeError(f"{name} = {flag!r:.60} is not True or False"
+                                 + (" or None" if name == "keep_psd" else ""))
     one_of("wz_method", wz_method, SPERLING_METHODS)
     if wz_method == "spectral" and wz_resolution_hz is not None:
         raise InputError(f"wz_resolution_hz = {wz_resolution_hz!r} is for wz_method = 'classic'")
@@ -888,6 +889,7 @@ def buffeting_response(params: TrainParameters, force: BuffetingForce | None = N
         end_rms_m=out["ends"], floor_rms_m=out["floor"], accel_rms_mps2=out["accel"],
         a_wd_rms_mps2=out["a_wd"], wz=out["wz"], grid=kind, grid_points=points, grid_change=change,
         spectral_abscissa=abscissa, stable=stable, clearance_m=float(clearance), coherence=force.coherence,
-        warnings=tuple(warnings), not_computed=tuple(skipped), stability=tuple(stability), psd_f_hz=psd_f, psd_y=psd_y, psd_accel=psd_a,
+        warnings=tuple(warnings), not_computed=tuple(skipped), stability=tuple(stability), psd_f_hz=psd_f, psd_y=psd_y,
+        psd_accel=psd_a,
         a_yp95_mps2=out["a_yp95"] if en12299 else None, wz_method=wz_method, wz_resolution_hz=resolution,
         mode_f_hz=mode_f, mode_damping_ratio=mode_d, mode_share=mode_s)

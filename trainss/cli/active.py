@@ -177,7 +177,8 @@ def _run(args: argparse.Namespace) -> int:
         r = design.robustness
         for at in ("actuators", "sensors"):
             print(f"smallest margins at the {at}: disk {_db(np.nanmin(r.values(at, 'disk_gain_db')))} / "
-                  f"{np.nanmin(r.values(at, 'disk_phase_deg')):.1f} deg, gain {_db(np.min(r.values(at, 'gain_margin_db')))}, "
+                  f"{np.nanmin(r.values(at, 'disk_phase_deg')):.1f} deg, "
+                  f"gain {_db(np.min(r.values(at, 'gain_margin_db')))}, "
                   f"phase {np.min(r.values(at, 'phase_margin_deg')):.1f} deg, delay "
                   f"{np.min(r.values(at, 'delay_margin_s')) * 1e3:.3g} ms")
     if design.certificate is not None:

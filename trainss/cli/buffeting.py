@@ -167,8 +167,8 @@ def _run(args: argparse.Namespace) -> int:
                          for j, p in enumerate(worst))
         n_mv = float(np.max(result.n_mv_lateral[i]))
         wz = float(np.max(result.wz[i]))
-        print(f"{speed * scale:9.2f}{mark}{result.f_E_hz[i]:8.4f} {cells} {n_mv:8.2f} {en12299_comfort_class(n_mv):<18s} "
-              f"{wz:7.3f} {sperling_comfort_class(wz)}")
+        print(f"{speed * scale:9.2f}{mark}{result.f_E_hz[i]:8.4f} {cells} {n_mv:8.2f} "
+              f"{en12299_comfort_class(n_mv):<18s} {wz:7.3f} {sperling_comfort_class(wz)}")
     if flagged:
         print(speed_footnote(scale, unit))
     return 0

@@ -81,8 +81,8 @@ def _run(args: argparse.Namespace) -> int:
             parts = " ".join(f"{result.statistics(n).a_wd_rms_mps2[i, j, p]:10.4f}" for n in names)
             roll = "-" if total.roll_rms_rad is None else f"{1e3 * total.roll_rms_rad[i, j]:.3f}"
             print(f"{j + 1:4d} {result.positions[p]:>7s} {total.a_wd_rms_mps2[i, j, p]:7.4f} {parts} "
-                  f"{total.wz[i, j, p]:5.2f} {total.n_mv_lateral[i, j, p]:5.2f} {1e3 * total.y_rms_m[i, j]:6.3f} {roll:>6s} "
-                  f"{1e3 * total.stroke_rms_m[i, j].max():6.3f}")
+                  f"{total.wz[i, j, p]:5.2f} {total.n_mv_lateral[i, j, p]:5.2f} {1e3 * total.y_rms_m[i, j]:6.3f} "
+                  f"{roll:>6s} {1e3 * total.stroke_rms_m[i, j].max():6.3f}")
     return 0
 
 

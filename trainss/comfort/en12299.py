@@ -275,7 +275,8 @@ def _quadratic_form_quantile(eigenvalues: np.ndarray, p: float) -> np.ndarray:
     scaled = eigenvalues[rows] / top[rows, None]
     mean, second = scaled.sum(axis=1), (scaled * scaled).sum(axis=1)
     start = second / mean * scipy.stats.chi2.ppf(p, mean * mean / second)
-    for method, chosen in ((_laplace_cdf, second <= _TALBOT_MAX_SPREAD), (_saddlepoint_cdf, second > _TALBOT_MAX_SPREAD)):
+    for method, chosen in ((_laplace_cdf, second <= _TALBOT_MAX_SPREAD),
+                           (_saddlepoint_cdf, second > _TALBOT_MAX_SPREAD)):
         if not chosen.any():
             continue
         x, block = start[chosen], scaled[chosen]

@@ -125,8 +125,8 @@ def apply_weighting(signal: Any, timepts: Any, weighting: control.LTI | None = N
             weighted = scipy.signal.sosfilt(sections, signal / size, axis=-1) * size
     else:
         if np.any(poles.real >= 0):
-            raise InputError(f"the weighting has a pole at s = {complex(poles[np.argmax(poles.real)]):.4g} (Re s >= 0); "
-                             "method = 'fft' needs a stable weighting, whose impulse response decays")
+            raise InputError(f"the weighting has a pole at s = {complex(poles[np.argmax(poles.real)]):.4g} "
+                             "(Re s >= 0); method = 'fft' needs a stable weighting, whose impulse response decays")
         n = timepts.size
         if periodic:
             length = n

@@ -78,6 +78,7 @@ from .problem import (
 from .results import DamperDesign, Verification, design_dampers, verify_design
 from .tradeoffs import ParetoFront, damper_locus, pareto_front
 
-__all__ = ["DAMPERS", "BOGIE_DAMPERS", "dampers_of", "LAYOUTS", "OBJECTIVES", "TIES", "BAND_CENTRES", "REFERENCE_DAMPING", "DesignError",
-           "DamperProblem", "DamperDesign", "Verification", "ParetoFront", "damper_problem",
+__all__ = ["DAMPERS", "BOGIE_DAMPERS", "dampers_of", "LAYOUTS", "OBJECTIVES", "TIES", "BAND_CENTRES",
+           "REFERENCE_DAMPING", "DesignError", "DamperProblem", "DamperDesign", "Verification", "ParetoFront",
+           "damper_problem",
            "design_dampers", "verify_design", "pareto_front", "damper_locus", "design_band"]

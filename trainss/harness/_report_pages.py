@@ -93,16 +93,16 @@ def _num(text: str) -> _Cell:
 
 _SECTIONS = (
     ("paper-quantitative", "The paper's numbers",
-     "A number the paper prints beside trainss's. The tolerance is the paper's printed precision: half a "
+     ("A number the paper prints beside trainss's. The tolerance is the paper's printed precision: half a "
      "unit of the last digit, one unit where the paper says the value is approximate (\"~ 104\"), or the "
-     "stated reason; the verdict is \"yes\" when |trainss - paper| is within it.",
+     "stated reason; the verdict is \"yes\" when |trainss - paper| is within it."),
      ("figure", "quantity", "paper", "trainss", "unit", "rel. diff.", "tolerance", "verdict", "note"),
      lambda r: [_Cell(r["figure"]), _Cell(r["quantity"]), _num(_fmt(r["paper"])), _num(_fmt(r["value"])),
                 _Cell(r["unit"]), _num(_rel_text(r)), _Cell(_tolerance_text(r)), _verdict_cell(r),
                 _note_cell(r)]),
     ("paper-qualitative", "The paper's claims",
-     "A claim in the paper's words, what trainss finds and the criterion that turns the evidence into a "
-     "verdict: \"agrees\" or \"contradicts\".",
+     ("A claim in the paper's words, what trainss finds and the criterion that turns the evidence into a "
+     "verdict: \"agrees\" or \"contradicts\"."),
      ("figure", "quantity", "the paper says", "trainss finds", "unit", "criterion", "verdict", "note"),
      lambda r: [_Cell(r["figure"]), _Cell(r["quantity"]), _Cell(str(r["paper"])), _num(_fmt(r["value"])),
                 _Cell(r["unit"]), _Cell(r["criterion"]), _verdict_cell(r), _note_cell(r)]),
@@ -116,8 +116,8 @@ _SECTIONS = (
      lambda r: [_Cell(r["figure"]), _Cell(r["quantity"]), _num(_fmt(r["value"])), _Cell(r["unit"]),
                 _note_cell(r)]),
     ("verification", "Verification: internal checks of trainss",
-     "Checks of the software against an independent route (a closed form, a second solver, a file read "
-     "back), with their tolerances. They are not comparisons with the paper.",
+     ("Checks of the software against an independent route (a closed form, a second solver, a file read "
+     "back), with their tolerances. They are not comparisons with the paper."),
      ("figure", "quantity", "reference", "trainss", "unit", "rel. diff.", "tolerance", "verdict", "note"),
      lambda r: [_Cell(r["figure"]), _Cell(r["quantity"]), _num(_fmt(r["reference"])), _num(_fmt(r["value"])),
                 _Cell(r["unit"]), _num(_rel_text(r)), _Cell(_tolerance_text(r)), _verdict_cell(r),

@@ -439,8 +439,8 @@ def _collect(staging: Path, out_dir: Path, taken: dict[str, str], module: str,
     names = sorted(p.name for p in staging.iterdir() if p.is_file())
     clashes = [name for name in names if name in taken]
     if clashes:
-        return (), f"protocol error: {module} writes {', '.join(clashes)}, already written by " \
-                   f"{', '.join(sorted({taken[n] for n in clashes}))}"
+        return (), (f"protocol error: {module} writes {', '.join(clashes)}, already written by "
+                    f"{', '.join(sorted({taken[n] for n in clashes}))}")
     foreign = [reason for reason in map(owned.refusal, names) if reason]
     if foreign:
         return (), f"{foreign[0]}; the analysis's files were not written"

@@ -453,7 +453,7 @@ class TrainParameters:
         Traceback (most recent call last):
         ...
         trainss.errors.InputError: TOML in text has keys beside its [train] table: ['trian']; put every field in [train], or give them all at the top level
-        """
+        """  # noqa: E501 - a doctest's output: the message is one line
         if (path is None) == (text is None):
             raise InputError("give exactly one of path and text")
         if base is not None and not isinstance(base, cls):

@@ -252,7 +252,8 @@ def branch_labels(blocks: BlochBlocks, roots: Roots, index: np.ndarray, at_first
     pairs = pair_modes(gather(roots.omega, index), shares, at_first=at_first).reshape(-1, 2)  # by frequency
     character = (shares[0] if at_first else shares.mean(0))[pairs[:, 0]]  # (modes, d), forward branches
     kinds = list(dict.fromkeys(COORDINATE_KINDS.values()))
-    share = np.stack([character[:, [COORDINATE_KINDS[coordinate_family(name)] == kind for name in blocks.coordinates]].sum(-1)
+    share = np.stack([character[:, [COORDINATE_KINDS[coordinate_family(name)] == kind
+                                    for name in blocks.coordinates]].sum(-1)
                       for kind in kinds], -1)
     kind = np.argmax(share, axis=-1)
     by_kind = np.argsort(kind, kind="stable")

@@ -228,8 +228,8 @@ def quarter_cycle_checks(s: Study, figure: str) -> list[Check]:
                            note="paper: '1/4 (2 pi) or 90 deg, expected for all cars' from the forces (Fy leads "
                                 "Mz by exactly 1/4); the support dampers delay y and alpha by different angles; "
                                 "cars 1-5: " + ", ".join(f"{x:.3f}" for x in leads), see=QUARTER),
-        Check.verification(figure, "y leads alpha, car 3, support dampers off", study_lead_without_dampers(s.wavelength),
-                           0.25, "cycle", atol=LAG_ATOL,
+        Check.verification(figure, "y leads alpha, car 3, support dampers off",
+                           study_lead_without_dampers(s.wavelength), 0.25, "cycle", atol=LAG_ATOL,
                            note="without the support dampers each motion is in antiphase with its own force "
                                 "(above every mode), so the forces' quarter-cycle lead returns"),
     ]

@@ -219,7 +219,8 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
         ]
     hinf_info = designs["H-inf, tail car"].schedule.to_dict()["hinf"]
     worst_gap = max(i["achieved_norm"] / i["gamma"] for i in hinf_info)
-    rows.append(Check.verification(FIGURE, "H-inf, tail car: the closed loop's norm within gamma at every schedule speed",
+    rows.append(Check.verification(FIGURE,
+                                   "H-inf, tail car: the closed loop's norm within gamma at every schedule speed",
                                    worst_gap, passed=worst_gap <= 1 + 1e-3,
                                    criterion="||T_zw||_inf (Hamiltonian iteration) <= gamma (1 + 1e-3)",
                                    note=f"gamma bisected on the Riccati test of each speed; optimum "

@@ -125,22 +125,25 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
                            f"({peak.band_mps[0]:.1f}-{peak.band_mps[1]:.1f} m/s), it helps comfort less"),
         Check.context(FIGURE, "comfort optimum: sinusoid peak amplitude (10-70 m/s) / Table 2's",
                       sinus_peak["comfort optimum"] / sinus_peak["Table 2 dampers"], "1",
-                      note=f"the sinusoid-peak optimum's: {sinus_peak['sinusoid-peak optimum'] / sinus_peak['Table 2 dampers']:.3f}. "
+                      note="the sinusoid-peak optimum's: "
+                           f"{sinus_peak['sinusoid-peak optimum'] / sinus_peak['Table 2 dampers']:.3f}. "
                            "With little support damping the comfort design leaves Mode 1 (0.6 Hz) nearly undamped, "
                            "and the sinusoid at c_ph,min excites it; the log-normal band (our choice, s = 0.25 "
                            "around f_E = 2.9 Hz at 102.3 m/s) hardly reaches 0.6 Hz. A broader spectrum would "
                            "change this trade"),
         Check.context(FIGURE, "16 cars with the comfort optimum's values: worst a_Wd RMS over 60-120 m/s / Table 2's",
                       long_band["comfort optimum"] / long_band["Table 2 dampers"], "1",
-                      note=f"sinusoid-peak values: {long_band['sinusoid-peak optimum'] / long_band['Table 2 dampers']:.3f}; "
+                      note="sinusoid-peak values: "
+                           f"{long_band['sinusoid-peak optimum'] / long_band['Table 2 dampers']:.3f}; "
                            "the uniform values carry over: the 16-car train's cars behave as the 5-car train's"),
         Check.context(FIGURE, "16 cars with the comfort optimum's values, 120 m/s: end cars / middle car a_Wd RMS",
                       float(ends_over_middle), "1",
                       note="the end cars have one coupler, the others two: once the damping sits in the couplers "
                            "the head and tail cars stand out (with Table 2's support dampers they do not); a "
                            "per-car design would put more damping on them"),
-        Check.context(FIGURE, "Table 2 dampers: worst a_Wd RMS at 120 m/s, 5 cars", float(base[list(speeds).index(120.0)]),
-                      "m/s^2", note="any car and floor point (front support, centre, rear support)"),
+        Check.context(FIGURE, "Table 2 dampers: worst a_Wd RMS at 120 m/s, 5 cars",
+                      float(base[list(speeds).index(120.0)]), "m/s^2",
+                      note="any car and floor point (front support, centre, rear support)"),
         Check.verification(FIGURE, "comfort design: CasADi vs numpy on the same quadrature nodes (max rel. diff.)",
                            v.casadi_vs_numpy, 0.0, "1", atol=1e-9, note="one assembly of the equations, two solvers"),
         Check.verification(FIGURE, "comfort design: converged response over 41 speeds / design value, minus 1",

@@ -49,7 +49,8 @@ RECORD_S = 300.0        # EN 12299's 5-minute record
 TRAINS = (5, 16)
 TAIL_CARS = 8           # the published train's length
 TAIL_SPEEDS = (83.33, 97.22, 111.11)     # 300, 350, 400 km/h
-WAKE_C_W = 0.05         # RMS lateral force coefficient of the tail's wake on rho U^2 pi a^2 / 2: ours (no source gives one)
+WAKE_C_W = 0.05         # RMS lateral force coefficient of the tail's wake on rho U^2 pi a^2 / 2: ours
+                        # (no source gives one)
 PUBLISHED_TAIL = {"accel_mps2": 0.53, "wz": 2.26}   # Li, Li, Wei & Zhang, Vibration 6 (2023) 1048, 8 cars at 400 km/h
 
 
@@ -59,7 +60,8 @@ def _cars(n: int) -> dict[str, int]:
 
 def _spectral_std(f: np.ndarray, psd: np.ndarray, record_s: float) -> np.ndarray:
     """Relative standard deviation of a sample mean square over one period: sqrt(int G^2 / T) / int G."""
-    return np.sqrt(scipy.integrate.simpson(psd**2, x=f, axis=-1) / record_s) / scipy.integrate.simpson(psd, x=f, axis=-1)
+    mean_square = scipy.integrate.simpson(psd, x=f, axis=-1)
+    return np.sqrt(scipy.integrate.simpson(psd**2, x=f, axis=-1) / record_s) / mean_square
 
 
 def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
@@ -79,7 +81,8 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
         for k, ((label, car), colour) in enumerate(zip(_cars(n).items(), ("C0", "C1", "C3"))):
             worst = r.a_wd_rms_mps2[:, car - 1].max(axis=1)
             width = 3.0 - 1.0 * k                         # later lines thinner: coinciding lines stay visible
-            ax.plot(speeds, worst, "-", color=colour, lw=width, marker=".", label=f"{label} (car {car}), worst floor point")
+            ax.plot(speeds, worst, "-", color=colour, lw=width, marker=".",
+                    label=f"{label} (car {car}), worst floor point")
             ax.plot(speeds, r.a_wd_rms_mps2[:, car - 1, centre], "--", color=colour, lw=width,
                     label=f"{label} (car {car}), centre")
         ax.axvline(PAPER_SPEED, color="0.5", lw=0.8, ls=":", label="102.3 m/s (Table 2)")
@@ -133,7 +136,8 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
                                (2.5, 3.0, "more pronounced"), (3.0, 3.25, "strong, irregular")):
         if stop > low and start < high:
             ax_w.axhspan(start, stop, color="0.8" if start in (1.0, 2.5) else "0.65", alpha=0.15, lw=0, zorder=0)
-            ax_w.text(1.05, (max(start, low) + min(stop, high)) / 2, words, fontsize="x-small", color="0.3", va="center")
+            ax_w.text(1.05, (max(start, low) + min(stop, high)) / 2, words, fontsize="x-small", color="0.3",
+                      va="center")
     ax_w.set_ylim(low, high)
     fig.suptitle(f"{TAIL_CARS} cars (Table 2 cars and dampers): the field alone, and with a wake load on the tail car "
                  f"(C_W = {WAKE_C_W:g}, St_W = 0.2 on H = 2a, at its rear end)", fontsize="medium")
@@ -196,7 +200,8 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
     spectral_tail = spectral.a_yp95_mps2[0, -1]
     checks.append(Check.context(
         FIGURE, "EN 12299 lateral a_YP95 of the tail car at 102.3 m/s (from the spectrum)", float(spectral_tail.max()),
-        "m/s^2", note=f"front {spectral_tail[0]:.3f}, centre {spectral_tail[1]:.3f}, rear {spectral_tail[2]:.3f} m/s^2: "
+        "m/s^2", note=f"front {spectral_tail[0]:.3f}, centre {spectral_tail[1]:.3f}, "
+                      f"rear {spectral_tail[2]:.3f} m/s^2: "
                       "the 95th percentile of the 5 s RMS distribution of the Gaussian response; N_MV's lateral part "
                       f"{6 * spectral_tail.max():.2f} ('{en12299_comfort_class(6 * spectral_tail.max())}')"))
     windows = en.window_rms_mps2
@@ -212,7 +217,8 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
     for i, U in enumerate(TAIL_SPEEDS):
         worst_w, worst_p = waked.a_wd_rms_mps2[i].max(axis=1), plain.a_wd_rms_mps2[i].max(axis=1)
         checks.append(Check.context(
-            FIGURE, f"{TAIL_CARS} cars + wake C_W = {WAKE_C_W:g}, {3.6 * U:.0f} km/h: tail / head a_Wd RMS (worst point)",
+            FIGURE,
+            f"{TAIL_CARS} cars + wake C_W = {WAKE_C_W:g}, {3.6 * U:.0f} km/h: tail / head a_Wd RMS (worst point)",
             float(worst_w[-1] / worst_w[0]), "1",
             note=f"tail {worst_w[-1]:.3f} m/s^2 (field alone {worst_p[-1]:.3f}), car {TAIL_CARS - 1} {worst_w[-2]:.3f} "
                  f"({worst_p[-2]:.3f}), head {worst_w[0]:.3f} ({worst_p[0]:.3f}); tail Wz {waked.wz[i, -1].max():.2f} "

@@ -104,8 +104,8 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
                            approximate=True,
                            note="the paper's '~37 m/s' is read off Fig. 3 (beta = 1, other data); the Table-1/2 cars "
                                 "give 2 l_car f_max = 35.57 m/s in vacuum, and the flow at 102.3 m/s lowers it to "
-                                "35.35 m/s. With Table 2's dampers included, Re(omega) would give 31.4 m/s: the band is "
-                                "taken without dampers so that it does not move with the design",
+                                "35.35 m/s. With Table 2's dampers included, Re(omega) would give 31.4 m/s: the band "
+                                "is taken without dampers so that it does not move with the design",
                            see="the-minimum-phase-velocity"),
         Check.context(FIGURE, "Table 2 baseline: peak car amplitude in the band", uniform.baseline_peak_m, "m",
                       note="C_E = 0.06, U = 102.3 m/s; Table 2's support dampers give damping ratio ~0.47, so the "
@@ -130,8 +130,8 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
                            "all frequencies and load patterns, the peak objective only the band's"),
         Check.verification(FIGURE, "best of a 61-point grid over (c_f, c_eta) / CasADi optimum", ratio,
                            passed=ratio >= 1 - 1e-6, criterion="ratio >= 1 - 1e-6: the grid finds nothing better",
-                           note=f"an independent search on the budget line c_f + 0.8 c_eta = {pair.budget / 5:.4g} N s/m "
-                                f"(c_b kept at 7.66e4; optimum c_f = {pair.optimum['c_f']:.4g}, c_eta = "
+                           note=f"an independent search on the budget line c_f + 0.8 c_eta = {pair.budget / 5:.4g} "
+                                f"N s/m (c_b kept at 7.66e4; optimum c_f = {pair.optimum['c_f']:.4g}, c_eta = "
                                 f"{pair.optimum['c_eta']:.4g} N s/m, peak x{pair.reduction_ratio:.4f})"),
         Check.verification(FIGURE, "CasADi amplitude vs numpy steady state at the optimum (max rel. diff.)",
                            v.casadi_vs_numpy, 0.0, "1", atol=1e-9, note="same equations (one assembly), two solvers"),

@@ -62,7 +62,6 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
     interior = np.arange(1, wavelength.size - 1)
     extreme = interior[(np.diff(np.sign(np.diff(f1))) != 0) & (wavelength[interior] > 8.0)]
     extrema = sorted((float(wavelength[i]) for i in extreme), reverse=True)[:5]
-    long_waves = wavelength[wavelength >= 400.0]
     long_f = disp.f_hz[wavelength >= 400.0]
     checks = [
         Check.quantitative(FIGURE, "Mode 1 lower band edge (in phase, k = 0)", "0.71", b[0].f_min_hz, "Hz",

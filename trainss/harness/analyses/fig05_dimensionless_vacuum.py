@@ -57,7 +57,8 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
          for m, x in ((1, b[0]), (2, b[1])) for edge in ("lower", "upper")}
     paper = {name: printed_tolerance(text, approximate=True) for name, text in PAPER_EDGES.items()}
     upper_ratio = paper["Mode 2 upper"][0] / paper["Mode 1 upper"][0]
-    upper_rtol = paper["Mode 2 upper"][1] / paper["Mode 2 upper"][0] + paper["Mode 1 upper"][1] / paper["Mode 1 upper"][0]
+    upper_rtol = (paper["Mode 2 upper"][1] / paper["Mode 2 upper"][0]
+                  + paper["Mode 1 upper"][1] / paper["Mode 1 upper"][0])
     widths = [paper[f"Mode {m} upper"][0] - paper[f"Mode {m} lower"][0] for m in (1, 2)]
     width_errors = [paper[f"Mode {m} upper"][1] + paper[f"Mode {m} lower"][1] for m in (1, 2)]
     asymmetry = float(np.max(np.abs(omega - omega[::-1])))

@@ -73,7 +73,6 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
     train = preset("hs-bogie", n_cars=16)
     r = ride_response(train, _sources(), [SPEED], keep_psd=True)     # Wz: the classic per-line method
     n = train.n_cars
-    cars = np.arange(1, n + 1)
 
     # the figure: W_d RMS and Wz per car and source, and the tail car's PSDs
     fig, axes = new_figure(1, 3, figsize=(15.5, 4.6))
@@ -124,8 +123,8 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
         f"W_d {track_wd.min():.3f}-{track_wd.max():.3f} m/s^2 inside; Wz {track_wz.min():.2f}-{track_wz.max():.2f} "
         f"{inside}",
         note="at the upper end of both: kinematic wheelsets on a stiff primary pass the short alignment waves "
-             f"straight to the frames, and the secondary dampers carry them to the body ({100 * above_2hz:.0f} % of the "
-             "tail car's rear-pivot W_d variance lies above 2 Hz); real wheelsets filter them through creep and "
+             f"straight to the frames, and the secondary dampers carry them to the body ({100 * above_2hz:.0f} % of "
+             "the tail car's rear-pivot W_d variance lies above 2 Hz); real wheelsets filter them through creep and "
              "contact geometry (docs/ride.md)"))
     checks.append(Check.context(
         FIGURE, "with buffeting: largest W_d RMS of any car (combined)", float(worst.max()), "m/s^2",

@@ -97,7 +97,8 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
                                 f"over beta {one_car_error:.1e}"),
         Check.verification(FIGURE, f"{LONG} cars, end terms off, k_theta = 0: divergence vs infinite k = pi",
                            float(long_off["critical_speed"].values[0] / _closed_form_k_pi(PARAMS, 0.0)), 1.0, "1",
-                           rtol=1e-6, note="equal: with k_theta = 0 the lowest pattern is the alternating yaw of k = pi"),
+                           rtol=1e-6,
+                           note="equal: with k_theta = 0 the lowest pattern is the alternating yaw of k = pi"),
         Check.context(FIGURE, f"{LONG} cars, end terms off, k_theta > 0: divergence over the infinite train's lowest",
                       float(gap.min()), "1",
                       note=f"{gap.min():.3f}-{gap.max():.3f}: with k_theta > 0 the finite train diverges below every "

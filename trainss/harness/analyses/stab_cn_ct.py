@@ -103,13 +103,13 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
                            "term (C_T - C_N > 0) and the weaker friction damping destabilise, above it the static "
                            "term changes sign and destabilises again"),
     ]
-    for gamma in GAMMAS:
-        checks.append(Check.context(
-            FIGURE, f"u_cr (k0 = 1e4), gamma = {gamma}", by_gamma[gamma].U_mps / v0, "1",
-            note=f"an earlier, independent implementation of the same reconstruction gave about {EARLIER_U[gamma]}",
-            see="the-pressure-gradient-group-gamma"))
+    checks.extend(Check.context(
+        FIGURE, f"u_cr (k0 = 1e4), gamma = {gamma}", by_gamma[gamma].U_mps / v0, "1",
+        note=f"an earlier, independent implementation of the same reconstruction gave about {EARLIER_U[gamma]}",
+        see="the-pressure-gradient-group-gamma") for gamma in GAMMAS)
     checks.append(Check.context(
-        FIGURE, "energy fed per cycle by the tail term / dissipated by friction", energy["tail"] / -energy["friction_damping"],
+        FIGURE, "energy fed per cycle by the tail term / dissipated by friction",
+        energy["tail"] / -energy["friction_damping"],
         "1", note="the tail's (1 - f_t) momentum-flux term feeds the flutter; friction damping and the tail base drag "
                   f"absorb it (base drag {energy['base_drag']:.0f} J, friction {energy['friction_damping']:.0f} J, "
                   f"tail {energy['tail']:.0f} J per cycle)", see=RECONSTRUCTION))

@@ -59,10 +59,10 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
     ax.set_title("Table 1 in a tunnel: finite trains (markers) and the infinite train (dashed)")
     save(fig, out_dir / "stab-ncars.png")
 
-    off_critical, off_kinds = results["C_N = C_T, end terms off"]
+    off_critical, _off_kinds = results["C_N = C_T, end terms off"]
     on_critical, on_kinds = results["C_N = C_T, end terms on"]
-    ratio_critical, ratio_kinds = results["C_N = C_T/1.4, end terms off"]
-    k_pi = [o for o in infinite["C_N = C_T, end terms off"] if o.type == "divergence"][0]
+    ratio_critical, _ratio_kinds = results["C_N = C_T/1.4, end terms off"]
+    k_pi = next(o for o in infinite["C_N = C_T, end terms off"] if o.type == "divergence")
     ratio_pi = infinite["C_N = C_T/1.4, end terms off"][0]
     return [
         Check.quantitative(FIGURE, f"u of the first onset, N = {CARS[-1]}, end terms off (Fig. 8: infinite train, "
