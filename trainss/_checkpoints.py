@@ -106,7 +106,7 @@ def remove_stale_temporaries(directory: Path, name: str | None = None) -> list[P
     >>> [p.name for p in remove_stale_temporaries(folder, "map.nc")], sorted(p.name for p in folder.iterdir())
     (['.map.nc.999999999.tmp'], ['notes.tmp'])
     """
-    removed = []
+    removed: list[Path] = []
     if not directory.is_dir():
         return removed
     for path in directory.iterdir():

@@ -888,7 +888,8 @@ def _named_sources(sources: Any) -> list[tuple[str, Any]]:
         pairs = [(None, source) for source in sources]
     if not pairs:
         raise InputError("sources is empty; give at least one source (BuffetingForce, TrackIrregularity, ...)")
-    named, seen = [], {}
+    named: list[tuple[str, Any]] = []
+    seen: dict[str, int] = {}
     for name, source in pairs:
         if isinstance(source, BuffetingForce):
             source = BuffetingSource(source)

@@ -20,7 +20,7 @@ from ..plots import plot_pareto_front
 from ..stability import eigen_loci
 from ._solve import fine_speeds
 from .problem import damper_problem, dampers_of
-from .results import design_dampers
+from .results import DamperDesign, design_dampers
 
 __all__ = ["ParetoFront", "pareto_front", "damper_locus"]
 
@@ -155,7 +155,9 @@ def pareto_front(params: TrainParameters, budgets: Any, force: TravellingForce |
                         f"design_dampers except budget (set from budgets) and initial: {sorted(allowed)}")
     budgets = np.sort(real_points("budgets", budgets, low=0.0, low_open=True, unit="N s/m"))
     options.setdefault("verify", False)
-    peaks, statuses, designs = [], [], []
+    peaks: list[float] = []
+    statuses: list[str] = []
+    designs: list[DamperDesign | None] = []
     initial: list = []
     for budget in budgets:
         try:
