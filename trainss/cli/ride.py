@@ -45,7 +45,7 @@ def _run(args: argparse.Namespace) -> int:
         raise UsageError(f"--speeds = {args.speeds!r}: train speeds must be > 0 m/s")
     if args.wavelengths and not args.track:
         raise UsageError("--wavelengths needs --track SPECTRUM")
-    sources = {}
+    sources: dict[str, BuffetingForce | TrackIrregularity] = {}
     if not args.no_buffeting:
         sources["buffeting"] = BuffetingForce()
     if args.track:

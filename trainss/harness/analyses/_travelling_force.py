@@ -12,13 +12,14 @@ from __future__ import annotations
 import pathlib
 from dataclasses import dataclass
 
+import control
 import numpy as np
 
 from trainss import TravellingForce, preset, simulate, steady_state
 from trainss.harness.analyses._figures import new_figure, save
 from trainss.harness.report import Check
 from trainss.plots import plot_travelling_response
-from trainss.response import paper_time_step
+from trainss.response import SteadyState, paper_time_step
 
 TAU_END = 30.0
 TAU_TRANSIENT = 20.0  # Part 2: "from t = 0 to 20, transient responses are clearly observed"
@@ -38,9 +39,9 @@ class Study:
     force: TravellingForce
     omega0: float
     tau: np.ndarray
-    rk4: object
-    exact: object
-    steady: object
+    rk4: control.TimeResponseData
+    exact: control.TimeResponseData
+    steady: SteadyState
 
     @property
     def steady_series(self) -> np.ndarray:
