@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from trainss import Hardware, design_active, plant, preset, speed_model
-from trainss.active.loops import discretise
+from trainss.active.loops import applied, discretise
 from trainss.active.robustness import loop_response
 from trainss.active.schedule import close
 
@@ -37,6 +37,14 @@ def continuous():
 def sampled():
     return design_active(TWO_CARS, speeds=[0.0, 100.0, 200.0], actuators=[2], critical_scan_max=300.0,
                          check_step=10.0, hardware=Hardware(actuator_lag_hz=10.0, delay_s=1e-3, sample_hz=500.0))
+
+
+def test_the_closed_loop_with_lagged_actuators_outputs_the_applied_forces(continuous):
+    # main: TypeError, a local bool named `applied` hid trainss.active.loops.applied (found by mypy)
+    loop = continuous.closed_loop(100.0, "floor")
+    commands = continuous.schedule.setting.layout.actuator_names
+    assert loop.output_labels[-len(commands):] == [applied(name) for name in commands]
+    assert control.poles(loop).real.max() < 0
 
 
 def _loops_by_control(design, U):

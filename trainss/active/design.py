@@ -272,12 +272,12 @@ class ActiveDesign:
         n_train = len(wanted)
         A = np.block([[p.A, p.B_u @ C_k], [B_k @ p.C_y, A_k + B_k @ p.D_yu @ C_k]])
         B = np.vstack([p.B_F, B_k @ p.D_yF])
-        applied = not self.hardware.ideal
+        with_applied = not self.hardware.ideal
         C_rows = [np.hstack([p.C_z[:n_train], p.D_zu[:n_train] @ C_k]),
                   np.hstack([np.zeros((C_k.shape[0], p.A.shape[0])), C_k])]
         D_rows = [p.D_zF[:n_train], np.zeros((C_k.shape[0], p.B_F.shape[1]))]
         names = wanted + layout.actuator_names
-        if applied:
+        if with_applied:
             C_rows.append(np.hstack([p.C_z[n_train:], p.D_zu[n_train:] @ C_k]))
             D_rows.append(p.D_zF[n_train:])
             names += [applied(n) for n in layout.actuator_names]
