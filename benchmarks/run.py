@@ -48,7 +48,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-import bench_long_trains as long_trains  # noqa: E402
+import bench_long_trains as long_trains
 
 MB = 1024.0**2
 GOALS = {"n1000_s": 2.0, "control_ratio_n200": 100.0, "exponent": 1.1, "n10000_bytes": 1024 * MB}
@@ -74,6 +74,7 @@ def _dispersion_rows() -> list[str]:
     import math
 
     import bench_dispersion
+
     from trainss import dispersion, preset
 
     r = bench_dispersion.measure()
@@ -183,7 +184,8 @@ def _ride_rows(n_speeds: int = 100) -> list[str]:
     return [_row(f"ride response, 16-car hs-bogie, buffeting + track, {n_speeds} speeds (`trainss.ride_response`, "
                  f"{r['grid_points']:.0f} frequencies per speed, without a_YP95)", r["ours_s"], None,
                  "per speed the plant, per frequency a dense solve of (i w - A) X = B L", r["dense_s"],
-                 f"{scaled}max rel. difference of the combined W_d RMS {r['difference']:.0e}; CPU {r['ours_cpu_s']:.1f} s; goal < "
+                 f"{scaled}max rel. difference of the combined W_d RMS {r['difference']:.0e}; "
+                 f"CPU {r['ours_cpu_s']:.1f} s; goal < "
                  f"{bench_ride.GOAL_S:g} s; one speed with EN 12299's a_YP95: {r['en12299_one_speed_s']:.1f} s")]
 
 

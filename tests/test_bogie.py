@@ -14,9 +14,24 @@ import numpy as np
 import pytest
 import scipy.optimize
 
-from trainss import (BogieTrainParameters, BuffetingForce, InputError, TrainParameters, TravellingForce,
-                     eigen_loci, first_onset, lti_response, modes, onsets, plant, preset, simulate,
-                     speed_model, stability_map, steady_state)
+from trainss import (
+    BogieTrainParameters,
+    BuffetingForce,
+    InputError,
+    TrainParameters,
+    TravellingForce,
+    eigen_loci,
+    first_onset,
+    lti_response,
+    modes,
+    onsets,
+    plant,
+    preset,
+    simulate,
+    speed_model,
+    stability_map,
+    steady_state,
+)
 from trainss.model import assemble, bloch_blocks, coordinate_layout, force_input, track_input
 
 TUNNEL = dict(rho_f=1.23, tunnel_radius_ratio=2.24, C_N=0.00644, C_T=0.01288, C_b=0.157, f_t=0.8)
@@ -201,7 +216,8 @@ def test_at_rest_mass_and_stiffness_are_symmetric_positive_definite(changes, n_c
 
 def test_a_one_car_jacobs_train_is_the_conventional_car():
     conventional, jacobs = (speed_model(BogieTrainParameters(n_cars=1, jacobs=j, **TUNNEL)) for j in (False, True))
-    order = [coordinate_layout(jacobs.params).names.index(name) for name in coordinate_layout(conventional.params).names]
+    names = coordinate_layout(jacobs.params).names
+    order = [names.index(name) for name in coordinate_layout(conventional.params).names]
     for name in COEFFICIENTS:
         np.testing.assert_array_equal(getattr(jacobs, name)[np.ix_(order, order)], getattr(conventional, name))
 

@@ -8,8 +8,16 @@ import warnings
 import numpy as np
 import pytest
 
-from trainss import (InputError, InputTypeError, TrainParameters, apply_weighting, en12299_lateral_comfort, plant,
-                     preset, weighted_rms_from_signal)
+from trainss import (
+    InputError,
+    InputTypeError,
+    TrainParameters,
+    apply_weighting,
+    en12299_lateral_comfort,
+    plant,
+    preset,
+    weighted_rms_from_signal,
+)
 from trainss.cli import main
 
 TIMES = np.arange(0.0, 60.0, 0.01)
@@ -17,7 +25,7 @@ TIMES = np.arange(0.0, 60.0, 0.01)
 
 def test_a_deeply_nested_toml_array_is_an_input_error(tmp_path, capsys):
     text = "k_f = " + "[" * 5000 + "]" * 5000 + "\n"
-    with pytest.raises(InputError, match="nests arrays .* deeper"):
+    with pytest.raises(InputError, match=r"nests arrays .* deeper"):
         TrainParameters.from_toml(text=text)
     config = tmp_path / "deep.toml"
     config.write_text(text)

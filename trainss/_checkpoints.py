@@ -20,6 +20,7 @@ Only files we created (by name pattern, inside a directory we marked) are ever r
 
 from __future__ import annotations
 
+import contextlib
 import datetime
 import hashlib
 import io
@@ -30,8 +31,9 @@ import secrets
 import socket
 import warnings
 import zipfile
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -104,7 +106,7 @@ def remove_stale_temporaries(directory: Path, name: str | None = None) -> list[P
     >>> [p.name for p in remove_stale_temporaries(folder, "map.nc")], sorted(p.name for p in folder.iterdir())
     (['.map.nc.999999999.tmp'], ['notes.tmp'])
     """
-    removed = []
+    removed: list[Path] = []
     if not directory.is_dir():
         return removed
     for path in directory.iterdir():
@@ -177,7 +179,7 @@ class OutputLock:
     trainss.errors.RunError: ...map.nc is being written by another run (example, pid ... on ..., started ...); wait for it to finish, or choose another output
     >>> out.with_name("map.nc.lock").exists()
     False
-    """
+    """  # noqa: E501 - a doctest's output: the message is one line
 
     def __init__(self, out: Path, program: str, path: Path | None = None):
         self.out = out
@@ -206,7 +208,7 @@ class OutputLock:
         return (f"{record.get('program', 'trainss')}, pid {record['pid']} on {record['host']}, "
                 f"started {record.get('started', '?')}")
 
-    def acquire(self) -> "OutputLock":
+    def acquire(self) -> OutputLock:
         for _ in range(3):
             try:
                 fd = os.open(self.path, os.O_CREAT | os.O_EXCL | os.O_WRONLY | _NO_FOLLOW, 0o644)
@@ -247,10 +249,8 @@ class OutputLock:
         moved = self._read(aside)
         if moved is not None and moved["token"] != owner["token"]:
             # a live run's fresh lock: put it back (link fails if yet another run holds one)
-            try:
+            with contextlib.suppress(FileExistsError):
                 os.link(aside, self.path)
-            except FileExistsError:
-                pass
             aside.unlink(missing_ok=True)
             return
         aside.unlink(missing_ok=True)
@@ -268,7 +268,7 @@ class OutputLock:
         if record is not None and record["token"] == self.record["token"]:
             self.path.unlink(missing_ok=True)
 
-    def __enter__(self) -> "OutputLock":
+    def __enter__(self) -> OutputLock:
         return self.acquire()
 
     def __exit__(self, *exc) -> None:
@@ -312,7 +312,7 @@ class Checkpoints:
     >>> store.remove()
     >>> sorted(p.name for p in out.parent.iterdir())
     []
-    """
+    """  # noqa: E501 - a doctest's output: the message is one line
 
     def __init__(self, out: Path, description: dict[str, Any]):
         self.out, self.directory = out, out.with_name(out.name + ".parts")
@@ -415,7 +415,5 @@ class Checkpoints:
         if not self.directory.is_dir() or self._manifest() is None:
             return
         self._remove_ours()
-        try:
+        with contextlib.suppress(OSError):  # a file of someone else's: leave it and the directory
             self.directory.rmdir()
-        except OSError:  # a file of someone else's: leave it and the directory
-            pass

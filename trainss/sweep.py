@@ -32,19 +32,32 @@ import logging
 import math
 import os
 import warnings
+from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import Any, Iterable, Mapping
+from typing import Any
 
 import numpy as np
 
 from ._arguments import check_params
-from ._checkpoints import (Checkpoints, OutputLock, describe_differences, fingerprint_of, remove_stale_temporaries,
-                           temporary_path)
+from ._checkpoints import (
+    Checkpoints,
+    OutputLock,
+    describe_differences,
+    fingerprint_of,
+    remove_stale_temporaries,
+    temporary_path,
+)
 from ._checks import monotonic_grid, parameter_field, positive_int, speed_scan
 from ._critical import first_onsets, unstable_count
 from ._limits import require_memory, stability_map_bytes
-from ._processes import (exit_with_parent, fresh_context, single_threaded_children, terminate_as_interrupt,
-                         terminate_workers, worker_deaths)
+from ._processes import (
+    exit_with_parent,
+    fresh_context,
+    single_threaded_children,
+    terminate_as_interrupt,
+    terminate_workers,
+    worker_deaths,
+)
 from ._threads import one_blas_thread
 from .errors import InputError, InputTypeError, RunError
 from .model import coordinate_layout, resolve_terms, speed_model
@@ -353,7 +366,7 @@ def _dataset(params: TrainParameters, axes: dict[str, np.ndarray], results: dict
               for key in ("eigenvalues", "critical_speed", "onset_type", "critical_f_hz", "unstable_count")}
     n_u = axes["U"].size if "U" in axes else 1
     eigs = merged["eigenvalues"].reshape(column_shape + (n_u, n_modes))
-    order = [name for name in axes]  # the Dataset's dimension order is the sweep's
+    order = list(axes)  # the Dataset's dimension order is the sweep's
     position = others + (["U"] if "U" in axes else [])
     growing = merged["unstable_count"].reshape(column_shape + (n_u,))
     if "U" in axes:
@@ -430,7 +443,7 @@ def _finished_map(out: Path, description: dict[str, Any]):
 
     try:
         finished = xr.load_dataset(out, engine="scipy")
-    except Exception as exc:  # noqa: BLE001 - any unreadable file is recomputed, whatever the reader raises
+    except Exception as exc:
         warnings.warn(f"{out} is damaged or not a netCDF-3 map ({type(exc).__name__}); it is computed "
                       "again from the checkpoints and replaced", RuntimeWarning, stacklevel=3)
         return None
@@ -529,7 +542,7 @@ def stability_map(params: TrainParameters, sweep: Mapping[str, Iterable[float]],
     axes = _check_sweep(params, sweep)
     without = tuple(sorted(resolve_terms(without)))
     if speeds is None:
-        speeds = axes["U"] if "U" in axes else DEFAULT_SPEEDS
+        speeds = axes.get("U", DEFAULT_SPEEDS)
     speeds = speed_scan("speeds", speeds)
     if "U" in axes and not (speeds.shape == axes["U"].shape and np.array_equal(speeds, axes["U"])):
         # the onsets must be those of the grid whose max_real_part the map holds, or the file

@@ -8,10 +8,10 @@ import numpy as np
 
 from .._threads import one_blas_thread
 from ..model import SpeedModel
-from .tolerance import ZERO_RTOL, eigensystem, is_oscillatory, spectral_scale, unstable_count, unstable_mask
+from .onset_scan import BISECTION_ATOL, BISECTION_RTOL
 from .pencil import Crossing, Pencil, refine_eigenvalue, refine_flutter
 from .stiffness_roots import divergence_speeds, start_speed
-from .onset_scan import BISECTION_ATOL, BISECTION_RTOL
+from .tolerance import ZERO_RTOL, eigensystem, is_oscillatory, spectral_scale, unstable_count, unstable_mask
 
 
 # ---- every loss of stability on a grid (``onsets``) --------------------------------------------
@@ -136,7 +136,7 @@ def losses(model: SpeedModel, speeds: np.ndarray, *, bisect: bool = False) -> li
         lo, hi = float(speeds[i]), float(speeds[i + 1])
         rise = int(counts[i + 1] - counts[i])
         if not bisect:
-            crossings, scale = _crossings_in(pencil, model, lo, hi, spectra[i + 1], divergences)
+            crossings, _scale = _crossings_in(pencil, model, lo, hi, spectra[i + 1], divergences)
             ups = [c for c in crossings if c.slope.real > 0]
             # accepted when the crossings are all losses and account for the whole rise
             if len(ups) == len(crossings) and sum(2 if c.kind == "flutter" else 1 for c in ups) == rise:

@@ -36,27 +36,28 @@ import dataclasses
 import itertools
 import math
 import pathlib
+from collections.abc import Iterable
 from dataclasses import dataclass, field as dataclass_field
-from typing import Any, Iterable
+from typing import Any
 
 import control
 import numpy as np
 
-from ..errors import InputError
-from .._critical import eigensystem, is_oscillatory
 from .._arguments import check_instance, check_paper_car
-from .._limits import MAX_ACTIVE_STATES, MAX_CHECK_SPEEDS, require_at_most
 from .._checks import increasing_grid, one_of, real_points, real_scalar
+from .._critical import eigensystem, is_oscillatory
+from .._limits import MAX_ACTIVE_STATES, MAX_CHECK_SPEEDS, require_at_most
 from ..buffeting import BuffetingForce
+from ..errors import InputError
 from ..lti import lti_response
 from ..model import speed_model
 from ..parameters import LARGEST_MAGNITUDE, TrainParameters
 from ..plots import plot_active_design, plot_active_robustness
-from ..statespace import FLOOR_POINTS, output_names, plant
 from ..stability import onsets
+from ..statespace import FLOOR_POINTS, output_names, plant
 from .certificate import Certificate, certify
-from .export import save_controller
 from .disturbance import disturbance_model
+from .export import save_controller
 from .layout import DESIGN_SCALE, Layout, Weights, cars, sensor_noise as noise_densities, weight
 from .loops import Hardware, PlantPolynomial, applied, decays, loop_plant
 from .lqg import noise_intensity
@@ -271,12 +272,12 @@ class ActiveDesign:
         n_train = len(wanted)
         A = np.block([[p.A, p.B_u @ C_k], [B_k @ p.C_y, A_k + B_k @ p.D_yu @ C_k]])
         B = np.vstack([p.B_F, B_k @ p.D_yF])
-        applied = not self.hardware.ideal
+        with_applied = not self.hardware.ideal
         C_rows = [np.hstack([p.C_z[:n_train], p.D_zu[:n_train] @ C_k]),
                   np.hstack([np.zeros((C_k.shape[0], p.A.shape[0])), C_k])]
         D_rows = [p.D_zF[:n_train], np.zeros((C_k.shape[0], p.B_F.shape[1]))]
         names = wanted + layout.actuator_names
-        if applied:
+        if with_applied:
             C_rows.append(np.hstack([p.C_z[n_train:], p.D_zu[n_train:] @ C_k]))
             D_rows.append(p.D_zF[n_train:])
             names += [applied(n) for n in layout.actuator_names]
@@ -294,15 +295,14 @@ class ActiveDesign:
         >>> sorted(d.to_dict())[:3]
         ['actuators', 'cars', 'certificate']
         """
-        cars_out = []
-        for j in range(self.params.n_cars):
-            cars_out.append({"car": j + 1,
-                             "a_wd_rms_mps2": {
-                                 "passive": dict(zip(FLOOR_POINTS, self.passive_wd_rms_mps2[j].tolist())),
-                                 "active": dict(zip(FLOOR_POINTS, self.active_wd_rms_mps2[j].tolist()))},
-                             "ratio": dict(zip(FLOOR_POINTS, self.wd_ratio[j].tolist())),
-                             "stroke_rms_m": {"passive": self.passive_stroke_rms_m[j].tolist(),
-                                              "active": self.active_stroke_rms_m[j].tolist()}})
+        cars_out = [{"car": j + 1,
+                     "a_wd_rms_mps2": {
+                         "passive": dict(zip(FLOOR_POINTS, self.passive_wd_rms_mps2[j].tolist())),
+                         "active": dict(zip(FLOOR_POINTS, self.active_wd_rms_mps2[j].tolist()))},
+                     "ratio": dict(zip(FLOOR_POINTS, self.wd_ratio[j].tolist())),
+                     "stroke_rms_m": {"passive": self.passive_stroke_rms_m[j].tolist(),
+                                      "active": self.active_stroke_rms_m[j].tolist()}}
+                    for j in range(self.params.n_cars)]
         actuators = [{"car": car, "front_rms_n": float(f), "rear_rms_n": float(r)}
                      for car, (f, r) in zip(self.actuators, self.actuator_rms_n)]
         worst = int(np.argmax(self.closed_loop_abscissa))
@@ -413,7 +413,7 @@ class ActiveDesign:
         omega = real_points("omega", omega, low=0.0, unit="rad/s")
         return loop_response(self.schedule, real_scalar("U", U, low=0.0, high=1e30, unit="m/s"), at, omega)
 
-    def save_controller(self, path) -> "pathlib.Path":
+    def save_controller(self, path) -> pathlib.Path:
         """Write the controllers and plants per speed to a `.mat` file.
 
         See `trainss.active.export.save_controller`.
@@ -528,7 +528,8 @@ def _per_speed(schedule: Schedule, params: TrainParameters, field: BuffetingForc
         c = crest_factor(crossings, duration)
         n_acc = 3 * n_c
         comfort[i] = rms[:n_acc].reshape(n_c, 3)
-        stroke[i], stroke_crest[i] = rms[n_acc:n_acc + 2 * n_a].reshape(n_a, 2), c[n_acc:n_acc + 2 * n_a].reshape(n_a, 2)
+        stroke[i] = rms[n_acc:n_acc + 2 * n_a].reshape(n_a, 2)
+        stroke_crest[i] = c[n_acc:n_acc + 2 * n_a].reshape(n_a, 2)
         force[i], crest[i] = rms[n_acc + 2 * n_a:].reshape(n_a, 2), c[n_acc + 2 * n_a:].reshape(n_a, 2)
         forces = np.asarray(index[n_acc + 2 * n_a:])
         worst = forces[np.argmax(stats.rms[forces])]
@@ -799,8 +800,9 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
         open_loop_abscissa=opened, closed_loop_abscissa=closed,
         critical_speed_passive_mps=float(passive_critical[0]), critical_type_passive=passive_critical[1],
         critical_speed_active_mps=active_critical[0], critical_type_active=active_critical[1],
-        critical_scan_max_mps=float(scan_max), field=field_, closed_loop_stable=flags, hardware=hardware_, sensor_noise=dict(layout.noise),
-        schedule=schedule, per_speed=per_speed, robustness=robust, certificate=certificate, tuning=tuning)
+        critical_scan_max_mps=float(scan_max), field=field_, closed_loop_stable=flags, hardware=hardware_,
+        sensor_noise=dict(layout.noise), schedule=schedule, per_speed=per_speed, robustness=robust,
+        certificate=certificate, tuning=tuning)
 
 
 def _rms_of(response, names: list[str]) -> np.ndarray:

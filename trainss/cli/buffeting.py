@@ -14,8 +14,7 @@ from .._limits import buffeting_report_bytes, require_memory
 from .._validity import speed_footnote, speed_warning
 from ..buffeting import COHERENCES, BuffetingForce, buffeting_response
 from ..comfort import en12299_comfort_class, sperling_comfort_class
-from ._common import (Command, UsageError, add_train_arguments, config_table, parse_values, print_json,
-                      train_from_args)
+from ._common import Command, UsageError, add_train_arguments, config_table, parse_values, print_json, train_from_args
 
 _UNITS = {"mps": (1.0, "m/s"), "kmh": (3.6, "km/h")}
 _FLAGS = {"strouhal": "strouhal", "log_width": "log_width", "speed_ratio": "speed_ratio", "C_E": "C_E",
@@ -168,8 +167,8 @@ def _run(args: argparse.Namespace) -> int:
                          for j, p in enumerate(worst))
         n_mv = float(np.max(result.n_mv_lateral[i]))
         wz = float(np.max(result.wz[i]))
-        print(f"{speed * scale:9.2f}{mark}{result.f_E_hz[i]:8.4f} {cells} {n_mv:8.2f} {en12299_comfort_class(n_mv):<18s} "
-              f"{wz:7.3f} {sperling_comfort_class(wz)}")
+        print(f"{speed * scale:9.2f}{mark}{result.f_E_hz[i]:8.4f} {cells} {n_mv:8.2f} "
+              f"{en12299_comfort_class(n_mv):<18s} {wz:7.3f} {sperling_comfort_class(wz)}")
     if flagged:
         print(speed_footnote(scale, unit))
     return 0

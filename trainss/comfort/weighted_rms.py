@@ -11,10 +11,17 @@ import numpy as np
 import scipy.fft
 import scipy.signal
 
-from ..errors import InputError, InputTypeError
-from .._checks import (equally_spaced_times, finite_values, increasing_grid, nonnegative_values, one_of, real_points,
-                       real_scalar)
+from .._checks import (
+    equally_spaced_times,
+    finite_values,
+    increasing_grid,
+    nonnegative_values,
+    one_of,
+    real_points,
+    real_scalar,
+)
 from .._integrals import integrate
+from ..errors import InputError, InputTypeError
 from .weightings import siso, weighting_gain, weighting_response
 
 __all__ = ["WEIGHTING_METHODS", "apply_weighting", "weighted_rms_from_psd", "weighted_rms_from_signal"]
@@ -118,8 +125,8 @@ def apply_weighting(signal: Any, timepts: Any, weighting: control.LTI | None = N
             weighted = scipy.signal.sosfilt(sections, signal / size, axis=-1) * size
     else:
         if np.any(poles.real >= 0):
-            raise InputError(f"the weighting has a pole at s = {complex(poles[np.argmax(poles.real)]):.4g} (Re s >= 0); "
-                             "method = 'fft' needs a stable weighting, whose impulse response decays")
+            raise InputError(f"the weighting has a pole at s = {complex(poles[np.argmax(poles.real)]):.4g} "
+                             "(Re s >= 0); method = 'fft' needs a stable weighting, whose impulse response decays")
         n = timepts.size
         if periodic:
             length = n

@@ -12,13 +12,14 @@ from __future__ import annotations
 import pathlib
 from dataclasses import dataclass
 
+import control
 import numpy as np
 
 from trainss import TravellingForce, preset, simulate, steady_state
 from trainss.harness.analyses._figures import new_figure, save
 from trainss.harness.report import Check
 from trainss.plots import plot_travelling_response
-from trainss.response import paper_time_step
+from trainss.response import SteadyState, paper_time_step
 
 TAU_END = 30.0
 TAU_TRANSIENT = 20.0  # Part 2: "from t = 0 to 20, transient responses are clearly observed"
@@ -38,9 +39,9 @@ class Study:
     force: TravellingForce
     omega0: float
     tau: np.ndarray
-    rk4: object
-    exact: object
-    steady: object
+    rk4: control.TimeResponseData
+    exact: control.TimeResponseData
+    steady: SteadyState
 
     @property
     def steady_series(self) -> np.ndarray:
@@ -228,8 +229,8 @@ def quarter_cycle_checks(s: Study, figure: str) -> list[Check]:
                            note="paper: '1/4 (2 pi) or 90 deg, expected for all cars' from the forces (Fy leads "
                                 "Mz by exactly 1/4); the support dampers delay y and alpha by different angles; "
                                 "cars 1-5: " + ", ".join(f"{x:.3f}" for x in leads), see=QUARTER),
-        Check.verification(figure, "y leads alpha, car 3, support dampers off", study_lead_without_dampers(s.wavelength),
-                           0.25, "cycle", atol=LAG_ATOL,
+        Check.verification(figure, "y leads alpha, car 3, support dampers off",
+                           study_lead_without_dampers(s.wavelength), 0.25, "cycle", atol=LAG_ATOL,
                            note="without the support dampers each motion is in antiphase with its own force "
                                 "(above every mode), so the forces' quarter-cycle lead returns"),
     ]
