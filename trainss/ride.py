@@ -1163,3 +1163,76 @@ def _output_rows(params: TrainParameters, layout) -> dict:
             "roll": rows("phi")[:, 0] if layout.phi is not None else None,
             "stroke": rows("ds_front", "ds_rear"),
             "floor": rows(*(f"a_{point}" for point in FLOOR_POINTS))}
+
+
+@one_blas_thread
+def system_psds(sys: control.StateSpace, params: TrainParameters, sources: Any, *,
+                grid_density: float = 1.0) -> tuple[np.ndarray, np.ndarray, dict]:
+    """PSDs of any system's outputs under the sources, by `ride_response`'s machinery.
+
+    The system (a closed loop, say) must have every input of each source's
+    group (`trainss.statespace.input_names`), side by side in their order;
+    its other inputs are not driven. The grid is `ride_response`'s modal grid
+    for the system's own eigenvalues, the factors the sources' own, and the
+    response the same modal sum.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Continuous-time, asymptotically stable system.
+    params : TrainParameters
+        The train at the speed of the response (the sources' spectra).
+    sources : source, sequence of sources or mapping of str to source
+        As `ride_response`.
+    grid_density : float
+        Multiplies the density of the modal grid (0.01 to 100).
+
+    Returns
+    -------
+    f_hz : ndarray
+        The frequency grid, Hz.
+    knots_hz : ndarray
+        The sources' frequency points (breaks of `trainss.comfort`'s integrals).
+    psds : dict
+        One-sided PSD (n_out, n_f) of every output, per source name.
+
+    Examples
+    --------
+    >>> from trainss import TrackIrregularity, plant, preset
+    >>> from trainss.ride import system_psds
+    >>> train = preset("hs-bogie", n_cars=1)
+    >>> f, knots, psds = system_psds(plant(train, "floor", inputs="track"), train, TrackIrregularity("german-low"))
+    >>> psds["track"].shape == (3, f.size)
+    True
+    """
+    check_params(params)
+    named = _named_sources(sources)
+    density = real_scalar("grid_density", grid_density, low=GRID_DENSITY_RANGE[0], high=GRID_DENSITY_RANGE[1])
+    if not isinstance(sys, control.StateSpace) or not sys.isctime():
+        raise InputTypeError(f"sys = {sys!r:.60} is not a continuous-time control.StateSpace")
+    labels = list(sys.input_labels)
+    drives_at = []
+    for name, source in named:
+        wanted = input_names(params, [source.input_group])
+        if wanted[0] not in labels or labels[labels.index(wanted[0]):labels.index(wanted[0]) + len(wanted)] != wanted:
+            raise InputError(f"sys lacks the inputs {wanted[0]}..{wanted[-1]} of source {name!r} side by side")
+        start = labels.index(wanted[0])
+        drives_at.append(slice(start, start + len(wanted)))
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
+    eigenvalues, vectors = eigensystem(A, vectors=True)
+    if not all_decaying(eigenvalues):
+        raise InputError(f"sys is not asymptotically stable (largest real part {eigenvalues.real.max():.3g} 1/s): "
+                         "no stationary response")
+    bands = [source.band_hz(params) for _, source in named]
+    spacings = [functools.partial(source.grid_spacing, params) for _, source in named
+                if hasattr(source, "grid_spacing")]
+    nodes = [source.frequency_points(params) for _, source in named if hasattr(source, "frequency_points")]
+    f = _modal_grid((min(b[0] for b in bands), max(b[1] for b in bands)), eigenvalues, spacings, nodes, density)
+    drives = []
+    for (name, source), columns in zip(named, drives_at):
+        factor = source.input_factor(params, f) if hasattr(source, "input_factor") \
+            else _spectral_factor(source.input_csd(params, f))
+        drives.append((columns, factor))
+    psds = _output_psds(A, B, C, D, 2 * np.pi * f, eigenvalues, vectors, drives)
+    knots = np.concatenate([np.zeros(0)] + [np.asarray(p, dtype=float) for p in nodes])
+    return f, knots, {name: psd for (name, _), psd in zip(named, psds)}
