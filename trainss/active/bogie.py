@@ -68,19 +68,18 @@ from ..parameters import BogieTrainParameters
 from ..ride import system_psds
 from ..statespace import FLOOR_POINTS, plant
 from ..track import GERMAN_SPECTRA, TrackIrregularity
+from .certificate import certify
 from .disturbance import disturbance_model
 from .layout import DESIGN_SCALE, sensor_noise as noise_densities
 
-__all__ = ["BogieActiveDesign", "design_active_bogie", "tune_skyhook_bogie", "bogie_loop", "stability_certificate"]
+__all__ = ["BogieActiveDesign", "design_active_bogie", "tune_skyhook_bogie", "bogie_loop", "stability_check",
+           "StabilityCheck", "LQGSchedule", "LoopRMS", "loop_rms", "skyhook_controller", "measurement_names"]
 
 BOGIE_METHODS = ("lqg", "skyhook")
 _ENDS = ("front", "rear")
 _MEASURED = (("ds", "secondary", "stroke"), ("v", "supports", "velocity"), ("a", "floor", "acceleration"))
 _SKYHOOK_RANGE = (1e2, 1e7)      # N s/m
 _ROLL_OFF_HZ = 20.0
-_CERT_DEGREE = 3                 # the plant's A(U) quadratic, the controller's matrices linear in U
-_MIN_STEP = 1e-3                 # m/s: below it an interval is not certified
-_MAX_NODES = 4000
 
 
 # ---- the signals ----------------------------------------------------------------------------------
@@ -168,19 +167,6 @@ def _design_model(car: BogieTrainParameters, U: float, buffeting, spectrum, weig
     D_z = np.vstack([D[rows_z][:, cols_u] / scale[:, None], np.eye(2) / weights["force"]])
     rows_m = [outputs.index(name) for name in measurement_names([1])]
     return _DesignModel(A=A_aug, B_u=B_u, G=G, C_z=C_z, D_z=D_z, C_m=C_full[rows_m], D_m=D[rows_m][:, cols_u])
-
-
-def _lqg(model: _DesignModel, noise_intensity: np.ndarray, sigma: float) -> tuple:
-    """(A_k, B_k, C_k, D_k) of the LQG controller (scaled units), poles shifted by sigma."""
-    shifted = model.A + sigma * np.eye(model.A.shape[0])
-    Q, R, N = model.C_z.T @ model.C_z, model.D_z.T @ model.D_z, model.C_z.T @ model.D_z
-    X = scipy.linalg.solve_continuous_are(shifted, model.B_u, Q, R, s=N)
-    K = np.linalg.solve(R, model.B_u.T @ X + N.T)
-    V = np.diag(noise_intensity)
-    P = scipy.linalg.solve_continuous_are(shifted.T, model.C_m.T, model.G @ model.G.T, V)
-    L = P @ model.C_m.T @ np.linalg.inv(V)
-    A_k = model.A - model.B_u @ K - L @ (model.C_m - model.D_m @ K)
-    return A_k, L, -K, np.zeros((K.shape[0], L.shape[1]))
 
 
 def _to_si(controller: tuple) -> tuple:
@@ -363,3 +349,498 @@ def loop_rms(loop: control.StateSpace, params: BogieTrainParameters, sources: di
     by_source["noise"] = noise_var
     total = sum(by_source.values())
     return LoopRMS(names=names, by_source={k: np.sqrt(v) for k, v in by_source.items()}, total=np.sqrt(total))
+
+
+# ---- the designs ------------------------------------------------------------------------------------
+def _car_alone(params: BogieTrainParameters, car: int) -> BogieTrainParameters:
+    """Car ``car`` of the train on its own (its per-car values; no couplers): the design model's vehicle."""
+    values = {name: float(params.per_car(name)[car - 1]) for name in params.PER_CAR_FIELDS}
+    # a one-car train has no joints: its per-joint fields take one value (unused)
+    joints = {name: float(params.per_joint(name)[0]) if params.n_cars > 1 else getattr(params, name)
+              for name in params.PER_JOINT_FIELDS}
+    return params.replace(n_cars=1, **values, **joints)
+
+
+def _car_disturbance(train: BogieTrainParameters, field: BuffetingForce, car: int):
+    """The band-pass model of car ``car``'s two generalized forces under the whole train's field."""
+    whole = disturbance_model(train, field)
+    pick = [2 * (car - 1), 2 * (car - 1) + 1]
+    return type(whole)(rms=whole.rms[pick], centre_hz=whole.centre_hz[pick], zeta=whole.zeta[pick],
+                       U_ref=whole.U_ref)
+
+
+def _lqg(model: _DesignModel, noise_intensity: np.ndarray, sigma: float, n_train: int) -> tuple:
+    """(A_k, B_k, C_k, D_k) of the LQG controller (scaled units), the train's poles shifted by sigma.
+
+    Only the train's block is shifted: the track filter's slow pole (-U Omega_r, 0.4 1/s at 20 m/s) is
+    neither controllable nor worth estimating faster, and shifting it past the axis would leave the
+    Riccati equations without a stabilizing solution.
+    """
+    shift = np.zeros(model.A.shape[0])
+    shift[:n_train] = sigma
+    shifted = model.A + np.diag(shift)
+    Q, R, N = model.C_z.T @ model.C_z, model.D_z.T @ model.D_z, model.C_z.T @ model.D_z
+    X = scipy.linalg.solve_continuous_are(shifted, model.B_u, Q, R, s=N)
+    K = np.linalg.solve(R, model.B_u.T @ X + N.T)
+    V = np.diag(noise_intensity)
+    P = scipy.linalg.solve_continuous_are(shifted.T, model.C_m.T, model.G @ model.G.T, V)
+    L = P @ model.C_m.T @ np.linalg.inv(V)
+    A_k = model.A - model.B_u @ K - L @ (model.C_m - model.D_m @ K)
+    return A_k, L, -K, np.zeros((K.shape[0], L.shape[1]))
+
+
+class LQGSchedule:
+    """LQG controllers of the actuated cars designed at schedule speeds, interpolated linearly in U (SI).
+
+    Held below the first and above the last schedule speed. ``controller(U)`` gives (A_k, B_k, C_k,
+    D_k) with the inputs `measurement_names` of the cars and the commands (N) as outputs.
+    """
+
+    def __init__(self, speeds: np.ndarray, controllers: list):
+        self.speeds_mps = np.asarray(speeds, dtype=float)
+        self._stack = [np.stack([c[i] for c in controllers]) for i in range(4)]
+
+    def controller(self, U: float) -> tuple:
+        s = self.speeds_mps
+        if U <= s[0] or s.size == 1:
+            return tuple(m[0] for m in self._stack)
+        if U >= s[-1]:
+            return tuple(m[-1] for m in self._stack)
+        k = int(np.searchsorted(s, U)) - 1
+        t = (U - s[k]) / (s[k + 1] - s[k])
+        return tuple((1 - t) * m[k] + t * m[k + 1] for m in self._stack)
+
+
+def lqg_schedule(params: BogieTrainParameters, cars: tuple[int, ...], speeds: np.ndarray, field: BuffetingForce,
+                 track: TrackIrregularity, weights: dict, noise: dict, sigma: float) -> LQGSchedule:
+    """One LQG per actuated car (its design model alone) at every schedule speed, SI."""
+    spectrum = _track_spectrum(track)
+    intensity = (_noise_density((1,), noise) / DESIGN_SCALE.length) ** 2 / 2   # two-sided, scaled units
+    alone = {car: _car_alone(params, car) for car in cars}
+    buffeting = {car: _car_disturbance(params, field, car) for car in cars}
+    controllers = []
+    for U in speeds:
+        per_car = []
+        for car in cars:
+            model = _design_model(alone[car], float(U), buffeting[car], spectrum, weights)
+            # the disturbance states follow the train's (and its W_d filters') states
+            n_train = model.A.shape[0] - _disturbance_order(buffeting[car])
+            per_car.append(_to_si(_lqg(model, intensity, sigma, n_train)))
+        controllers.append(_blocks(per_car))
+    return LQGSchedule(speeds, controllers)
+
+
+def _disturbance_order(buffeting) -> int:
+    """States of the design model's disturbance filters: the field's band-pass pair and two track filters."""
+    return 2 * buffeting.rms.size + 2 * 2
+
+
+# ---- stability over a range of speeds -------------------------------------------------------------
+class _LoopFamily:
+    """The closed loop's matrix as a function of U, in the form `trainss.active.certificate.certify` marches.
+
+    On each piece between schedule speeds it is a polynomial in U of degree at most 3 (the train's A(U)
+    quadratic, the floor accelerations' rows of it times gains linear in U), within the certificate's 4.
+    """
+
+    dt = None
+    rule = "linear"
+    tabulated = False
+
+    def __init__(self, matrix, speeds: np.ndarray, lowest: float):
+        self._matrix = matrix
+        self.speeds_mps = np.asarray(speeds, dtype=float)
+        self.setting = _Lowest(lowest)
+
+    def loop_matrix(self, U: float, hold: bool = True, near: float | None = None) -> np.ndarray:
+        return self._matrix(float(U))
+
+
+@dataclass(frozen=True)
+class _Lowest:
+    lowest: float
+
+
+def _abscissa(A: np.ndarray) -> float:
+    return float(np.max(np.linalg.eigvals(A).real))
+
+
+def _first_crossing(abscissa, lo: float, hi: float, tol: float = 1e-3) -> float:
+    """The speed in (lo, hi] where the spectral abscissa (negative at lo, positive at hi) crosses zero."""
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        if abscissa(mid) < 0:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+@dataclass(frozen=True)
+class StabilityCheck:
+    """Stability of a loop over a range of speeds: a grid, the crossing found, a certificate between.
+
+    Attributes
+    ----------
+    range_mps : tuple of float
+        The range checked, m/s.
+    speeds_mps : ndarray
+        The grid speeds, m/s.
+    abscissa : ndarray
+        The closed loop's largest eigenvalue real part at each grid speed, 1/s.
+    critical_speed_mps : float or None
+        The first speed of the range where the loop loses stability (bisected to 1e-3 m/s), or None.
+    certificate : Certificate or None
+        The proof of stability from the range's start to the last stable grid speed before any crossing.
+    """
+
+    range_mps: tuple
+    speeds_mps: np.ndarray
+    abscissa: np.ndarray
+    critical_speed_mps: float | None
+    certificate: Any
+
+    @property
+    def stable(self) -> bool:
+        """True when no grid speed is unstable and the certificate covers the whole range."""
+        return bool(self.critical_speed_mps is None and self.certificate is not None
+                    and self.certificate.certified and self.certificate.range_mps[1] >= self.range_mps[1])
+
+
+def stability_check(matrix, speed_range: tuple[float, float], step: float, breaks: Iterable[float] = (),
+                    certify_range: bool = True) -> StabilityCheck:
+    """Eigenvalues of ``matrix(U)`` on a grid of ``step`` m/s (and ``breaks``), the first crossing, a proof.
+
+    ``breaks`` are the speeds where ``matrix`` changes formula (schedule speeds).
+    """
+    lo, hi = speed_range
+    breaks = [b for b in breaks if lo <= b <= hi]
+    speeds = np.unique(np.concatenate([np.arange(lo, hi, step), [hi], breaks]))
+    abscissa = np.array([_abscissa(matrix(float(U))) for U in speeds])
+    unstable = np.flatnonzero(abscissa >= 0)
+    critical = None
+    top = hi
+    if unstable.size:
+        first = int(unstable[0])
+        if first == 0:
+            return StabilityCheck((lo, hi), speeds, abscissa, float(lo), None)
+        critical = _first_crossing(lambda U: _abscissa(matrix(U)), float(speeds[first - 1]), float(speeds[first]))
+        top = float(speeds[first - 1])
+    certificate = None
+    if certify_range and top > lo:
+        certificate = certify(_LoopFamily(matrix, np.array(breaks, dtype=float), lo), lo, top)
+    return StabilityCheck((lo, hi), speeds, abscissa, critical, certificate)
+
+
+# ---- the skyhook gain -------------------------------------------------------------------------------
+def _worst(rms: LoopRMS, car: int, source: str | None = None) -> tuple[str, float]:
+    """(floor point, W_d RMS) of the worst floor point of ``car`` (all sources, or one)."""
+    values = [rms.value(f"a_wd_{p}[{car}]", source) for p in FLOOR_POINTS]
+    i = int(np.argmax(values))
+    return FLOOR_POINTS[i], float(values[i])
+
+
+def tune_skyhook_bogie(params: BogieTrainParameters, cars: tuple[int, ...], comfort_car: int, sources: dict,
+                       noise: dict, force_limit: float, roll_off_hz: float | None = _ROLL_OFF_HZ,
+                       grid_density: float = 1.0) -> float:
+    """The skyhook gain c (N s/m) with the least worst-point W_d RMS of ``comfort_car`` and every
+    actuator's RMS force within 0.99 ``force_limit``, at ``params.U`` on the whole train (true sources).
+
+    A coarse log grid over `_SKYHOOK_RANGE` (stable, within the force) and a bounded search in ln c around
+    its best point; the force grows with c, so the search stays inside the feasible bracket.
+    """
+    density = _noise_density(cars, noise)
+    family = speed_model(params)
+
+    def evaluate(c: float) -> tuple[float, float]:
+        loop = bogie_loop(params, skyhook_controller(c, cars, roll_off_hz), cars, comfort_cars=[comfort_car],
+                          family=family)
+        try:
+            rms = loop_rms(loop, params, sources, density, grid_density)
+        except InputError:          # unstable at this gain
+            return math.inf, math.inf
+        force = max(rms.value(f"u_{e}[{j}]") for j in cars for e in _ENDS)
+        return _worst(rms, comfort_car)[1], force
+
+    grid = np.geomspace(*_SKYHOOK_RANGE, 21)
+    values = [evaluate(c) for c in grid]
+    feasible = [i for i, (w, f) in enumerate(values) if f <= 0.99 * force_limit]
+    if not feasible:
+        raise InputError(f"force_limit = {force_limit:g} N: no skyhook gain from {_SKYHOOK_RANGE[0]:g} N s/m "
+                         "keeps the RMS force within it")
+    best = min(feasible, key=lambda i: values[i][0])
+    lo, hi = math.log(grid[max(best - 1, 0)]), math.log(grid[min(best + 1, grid.size - 1)])
+
+    def objective(log_c: float) -> float:
+        w, f = evaluate(math.exp(log_c))
+        # outside the force limit the objective rises with the excess: the minimum stays feasible
+        return w if f <= 0.99 * force_limit else w + (f / (0.99 * force_limit) - 1.0) * 1e3
+    found = scipy.optimize.minimize_scalar(objective, bounds=(lo, hi), method="bounded",
+                                           options={"xatol": 1e-3})
+    c = math.exp(found.x)
+    w, f = evaluate(c)
+    return c if (f <= 0.99 * force_limit and w <= values[best][0]) else float(grid[best])
+
+
+# ---- the result ----------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class BogieActiveDesign:
+    """An active secondary suspension on a bogie train, checked on the whole train (SI units).
+
+    Every RMS value is taken on the whole train under the true sources (the
+    buffeting field's cross-spectra, the track under every wheelset with its
+    delay) at the check speed ``U_mps``, with the sensor noise's share; the
+    passive values are the same train without the controller.
+
+    Attributes
+    ----------
+    method : str
+        ``"lqg"`` or ``"skyhook"``.
+    cars : tuple of int
+        The actuated cars (two actuators each: front and rear bogie).
+    comfort_car : int
+        The car whose floor comfort is reported.
+    U_mps : float
+        The check speed, m/s.
+    worst_point : str
+        The comfort car's worst floor point under control (``"front"``, ``"centre"`` or ``"rear"``).
+    passive_wd_rms_mps2, wd_rms_mps2 : float
+        The comfort car's worst floor point W_d-weighted RMS acceleration,
+        passive (its own worst point) and active (all sources and the noise),
+        m/s^2.
+    reduction : float
+        1 - wd_rms_mps2 / passive_wd_rms_mps2.
+    wd_rms_points_mps2, passive_wd_rms_points_mps2 : ndarray
+        W_d RMS at the floor points front, centre, rear, active and passive, m/s^2.
+    wd_rms_by_source_mps2, passive_wd_rms_by_source_mps2 : dict
+        The worst point's W_d RMS per source (and ``"noise"``), m/s^2.
+    force_rms_n : ndarray
+        RMS command of every actuator (``u_front[j]``, ``u_rear[j]`` per car), N.
+    force_limit_n : float
+        The RMS force limit, N.
+    stroke_rms_m, passive_stroke_rms_m : ndarray
+        RMS secondary stroke (body minus frame at the air springs) of the
+        actuated cars' bogies, active and passive, m.
+    clearance_m : float
+        The bump-stop clearance (``bump_stop_clearance``), m.
+    within_limits : bool
+        Every RMS force within the limit and 3 sigma of every stroke within
+        the clearance.
+    stability : StabilityCheck
+        The closed loop over the stability range (grid, first crossing,
+        certificate).
+    passive_critical_speed_mps : float or None
+        The passive train's first loss of stability in the range, m/s.
+    gain : float or None
+        The skyhook gain c, N s/m (None for LQG).
+    schedule : LQGSchedule or None
+        The LQG controllers per schedule speed (None for skyhook).
+    """
+
+    method: str
+    cars: tuple
+    comfort_car: int
+    U_mps: float
+    worst_point: str
+    passive_wd_rms_mps2: float
+    wd_rms_mps2: float
+    reduction: float
+    wd_rms_points_mps2: np.ndarray
+    passive_wd_rms_points_mps2: np.ndarray
+    wd_rms_by_source_mps2: dict
+    passive_wd_rms_by_source_mps2: dict
+    force_rms_n: np.ndarray
+    force_limit_n: float
+    stroke_rms_m: np.ndarray
+    passive_stroke_rms_m: np.ndarray
+    clearance_m: float
+    within_limits: bool
+    stability: StabilityCheck | None
+    passive_critical_speed_mps: float | None
+    gain: float | None = None
+    schedule: LQGSchedule | None = dataclass_field(default=None, repr=False)
+    roll_off_hz: float | None = None
+
+    @property
+    def stable(self) -> bool:
+        """True when the closed loop is stable over the whole stability range (grid and certificate)."""
+        return bool(self.stability is not None and self.stability.stable)
+
+    def controller(self, U: float | None = None) -> tuple:
+        """(A_k, B_k, C_k, D_k), SI, at speed U (default the check speed): measurements in, commands out."""
+        U = self.U_mps if U is None else real_scalar("U", U, low=0.0, unit="m/s")
+        if self.schedule is not None:
+            return self.schedule.controller(U)
+        return skyhook_controller(self.gain, self.cars, self.roll_off_hz)
+
+    def to_dict(self) -> dict:
+        """JSON-ready summary (SI)."""
+        stability = self.stability
+        return {"method": self.method, "cars": list(self.cars), "comfort_car": self.comfort_car,
+                "U_mps": self.U_mps, "worst_point": self.worst_point,
+                "passive_wd_rms_mps2": self.passive_wd_rms_mps2, "wd_rms_mps2": self.wd_rms_mps2,
+                "reduction": self.reduction, "force_rms_n": self.force_rms_n.tolist(),
+                "force_limit_n": self.force_limit_n, "stroke_rms_m": self.stroke_rms_m.tolist(),
+                "clearance_m": self.clearance_m, "within_limits": self.within_limits, "stable": self.stable,
+                "critical_speed_mps": None if stability is None else stability.critical_speed_mps,
+                "passive_critical_speed_mps": self.passive_critical_speed_mps, "gain": self.gain}
+
+
+_STABILITY_RANGE = (0.0, 400.0)
+_MAX_SPEED = 1000.0
+
+
+def design_active_bogie(params: BogieTrainParameters, method: str = "lqg", *, cars: Iterable[int] | None = None,
+                        comfort_car: int | None = None, field: BuffetingForce | None = None,
+                        track: TrackIrregularity | None = None, acceleration_scale: float = 0.1,
+                        stroke_scale: float = 1e-3, force_limit: float = 5e3, sigma: float = 0.5,
+                        schedule_speeds: Any = None, gain: float | None = None,
+                        roll_off_hz: float | None = _ROLL_OFF_HZ, sensor_noise: dict | None = None,
+                        stability_range: tuple[float, float] | None = _STABILITY_RANGE, check_step: float = 2.0,
+                        certify_range: bool = True, grid_density: float = 1.0) -> BogieActiveDesign:
+    """Design an active secondary suspension on a bogie train and check it on the whole train.
+
+    The actuators are the secondary lateral actuators of ``cars`` (between
+    body and bogie frame, the reaction on the frame; `trainss.plant`'s
+    ``"actuators"``). ``"lqg"``: one LQG per actuated car on its design model
+    (the car alone, the buffeting field as band-pass noise, the track as the
+    spectrum's exact rational shaping filter, W_d-weighted floor
+    accelerations, strokes and forces weighted by Bryson's rule), scheduled
+    on U. ``"skyhook"``: u = -c w_r / (s + w_r) v, the body's absolute
+    lateral velocity at each actuator, c tuned on the whole train at
+    ``params.U``. The check (module docstring) is the whole train under the
+    true sources and the sensor noise at ``params.U``, and its stability over
+    ``stability_range``.
+
+    Parameters
+    ----------
+    params : BogieTrainParameters
+        The train, at the check speed ``params.U`` (> 0), m/s.
+    method : {"lqg", "skyhook"}
+        The controller.
+    cars : iterable of int, optional
+        The actuated cars (default the tail car, ``params.n_cars``).
+    comfort_car : int, optional
+        The car whose comfort is reported and tuned for (default the last actuated car).
+    field : BuffetingForce, optional
+        The buffeting field (default `trainss.BuffetingForce()`).
+    track : TrackIrregularity, optional
+        The track (default ``TrackIrregularity("german-low")``; the LQG needs a published spectrum).
+    acceleration_scale : float
+        LQG weight: W_d floor acceleration scale, m/s^2 (1e-4 to 1e3).
+    stroke_scale : float
+        LQG weight: secondary stroke scale, m (1e-9 to 1e3).
+    force_limit : float
+        RMS force limit of every actuator, N (1 to 1e9); the LQG's force scale.
+    sigma : float
+        LQG: the design model's train poles are shifted by sigma, 1/s (0 to 10).
+    schedule_speeds : array_like, optional
+        LQG design speeds, m/s (> 0; default 20, 40, ..., 400 and ``params.U``).
+    gain : float, optional
+        Skyhook gain c, N s/m (1e2 to 1e7; default tuned, `tune_skyhook_bogie`).
+    roll_off_hz : float or None
+        Skyhook roll-off corner, Hz (0.1 to 1e4; None: ideal, u = -c v, which
+        passes the velocity noise to the force and has no finite RMS force).
+    sensor_noise : dict, optional
+        Noise densities (`trainss.active.DEFAULT_SENSOR_NOISE`'s keys).
+    stability_range : tuple of float or None
+        Speeds over which the loop's stability is checked, m/s (None: not checked).
+    check_step : float
+        Grid step of the stability check, m/s (0.01 to 100).
+    certify_range : bool
+        Prove stability between the grid speeds (`trainss.active.certificate`).
+    grid_density : float
+        Density of the response's frequency grid (`trainss.ride_response`).
+
+    Returns
+    -------
+    BogieActiveDesign
+
+    Examples
+    --------
+    >>> from trainss import preset
+    >>> from trainss.active import design_active_bogie
+    >>> d = design_active_bogie(preset("hs-bogie", n_cars=1), "skyhook", gain=1e5, stability_range=None)
+    >>> d.worst_point, round(d.reduction, 2), bool(d.force_rms_n.max() < 5e3)
+    ('rear', 0.42, True)
+    """
+    check_instance("params", params, BogieTrainParameters)
+    if params.jacobs or params.bogies != "free":
+        raise InputError(f"params: jacobs = {params.jacobs!r}, bogies = {params.bogies!r}; the design model is "
+                         "a car on its own two free bogies (jacobs = False, bogies = 'free')")
+    U = real_scalar("params.U", params.U, low=0.0, low_open=True, high=_MAX_SPEED, unit="m/s")
+    if method not in BOGIE_METHODS:
+        raise InputError(f"method = {method!r}; allowed: {', '.join(repr(m) for m in BOGIE_METHODS)}")
+    cars = (params.n_cars,) if cars is None else tuple(car_list("cars", cars, params.n_cars))
+    comfort = cars[-1] if comfort_car is None else car_list("comfort_car", [comfort_car], params.n_cars)[0]
+    field = BuffetingForce() if field is None else check_instance("field", field, BuffetingForce)
+    track = TrackIrregularity("german-low") if track is None else check_instance("track", track, TrackIrregularity)
+    weights = {"acceleration": real_scalar("acceleration_scale", acceleration_scale, low=1e-4, high=1e3,
+                                           unit="m/s^2") / DESIGN_SCALE.length,
+               "stroke": real_scalar("stroke_scale", stroke_scale, low=1e-9, high=1e3, unit="m")
+               / DESIGN_SCALE.length,
+               "force": real_scalar("force_limit", force_limit, low=1.0, high=1e9, unit="N") / DESIGN_SCALE.force}
+    sigma = real_scalar("sigma", sigma, low=0.0, high=10.0, unit="1/s")
+    noise = noise_densities(sensor_noise)
+    if roll_off_hz is not None:
+        roll_off_hz = real_scalar("roll_off_hz", roll_off_hz, low=0.1, high=1e4, unit="Hz")
+    step = real_scalar("check_step", check_step, low=0.01, high=100.0, unit="m/s")
+    density = real_scalar("grid_density", grid_density, low=1e-2, high=1e2)
+    if stability_range is not None:
+        if not hasattr(stability_range, "__len__") or len(stability_range) != 2:
+            raise InputError(f"stability_range = {stability_range!r} is not a pair (low, high) of speeds in m/s")
+        low = real_scalar("stability_range[0]", stability_range[0], low=0.0, high=_MAX_SPEED, unit="m/s")
+        high = real_scalar("stability_range[1]", stability_range[1], low=low, low_open=True, high=_MAX_SPEED,
+                           unit="m/s")
+        stability_range = (low, high)
+    sources = {"buffeting": field, "track": track}
+    family = speed_model(params)
+    schedule, c = None, None
+    if method == "lqg":
+        if schedule_speeds is None:
+            speeds = np.unique(np.concatenate([np.arange(20.0, 401.0, 20.0), [U]]))
+        else:
+            speeds = increasing_grid("schedule_speeds", schedule_speeds, low=0.0, low_open=True, unit="m/s")
+        schedule = lqg_schedule(params, cars, speeds, field, track, weights, noise, sigma)
+        controller = schedule.controller
+        breaks = list(speeds)
+    else:
+        c = (tune_skyhook_bogie(params, cars, comfort, sources, noise, weights["force"] * DESIGN_SCALE.force,
+                                roll_off_hz, density) if gain is None
+             else real_scalar("gain", gain, low=_SKYHOOK_RANGE[0], high=_SKYHOOK_RANGE[1], unit="N s/m"))
+        fixed = skyhook_controller(c, cars, roll_off_hz)
+        controller = lambda U: fixed  # noqa: E731
+        breaks = []
+    density_noise = _noise_density(cars, noise)
+    loop = bogie_loop(params, controller(U), cars, comfort_cars=[comfort], family=family)
+    rms = loop_rms(loop, params, sources, density_noise, density)
+    passive_loop = bogie_loop(params, skyhook_controller(0.0, cars, None), cars, comfort_cars=[comfort],
+                              family=family)
+    passive = loop_rms(passive_loop, params, sources, np.zeros_like(density_noise), density)
+    point, active_worst = _worst(rms, comfort)
+    _, passive_worst = _worst(passive, comfort)
+    passive_point = _worst(passive, comfort)[0]
+    forces = np.array([rms.value(f"u_{e}[{j}]") for j in cars for e in _ENDS])
+    strokes = np.array([rms.value(f"ds_{e}[{j}]") for j in cars for e in _ENDS])
+    passive_strokes = np.array([passive.value(f"ds_{e}[{j}]") for j in cars for e in _ENDS])
+    clearance = float(params.bump_stop_clearance)
+    limit = weights["force"] * DESIGN_SCALE.force
+    stability, passive_critical = None, None
+    if stability_range is not None:
+        def matrix(speed: float) -> np.ndarray:
+            return bogie_loop(params, controller(speed), cars, U=speed, comfort_cars=[comfort], family=family).A
+        stability = stability_check(matrix, stability_range, step, breaks, bool(certify_range))
+        passive_check = stability_check(family.state_matrix, stability_range, step, (), False)
+        passive_critical = passive_check.critical_speed_mps
+    return BogieActiveDesign(
+        method=method, cars=cars, comfort_car=comfort, U_mps=U, worst_point=point,
+        passive_wd_rms_mps2=passive_worst, wd_rms_mps2=active_worst, reduction=1.0 - active_worst / passive_worst,
+        wd_rms_points_mps2=np.array([rms.value(f"a_wd_{p}[{comfort}]") for p in FLOOR_POINTS]),
+        passive_wd_rms_points_mps2=np.array([passive.value(f"a_wd_{p}[{comfort}]") for p in FLOOR_POINTS]),
+        wd_rms_by_source_mps2={s: rms.value(f"a_wd_{point}[{comfort}]", s) for s in rms.by_source},
+        passive_wd_rms_by_source_mps2={s: passive.value(f"a_wd_{passive_point}[{comfort}]", s)
+                                       for s in passive.by_source if s != "noise"},
+        force_rms_n=forces, force_limit_n=limit, stroke_rms_m=strokes, passive_stroke_rms_m=passive_strokes,
+        clearance_m=clearance, within_limits=bool(np.all(forces <= limit) and np.all(3 * strokes <= clearance)),
+        stability=stability, passive_critical_speed_mps=passive_critical, gain=c, schedule=schedule,
+        roll_off_hz=roll_off_hz if method == "skyhook" else None)
