@@ -16,7 +16,9 @@ One module per job (docs/active.md):
 - `certificate`: stability between speeds, proved;
 - `simulation`: the scheduled loop of an accelerating train;
 - `export`: `.mat` files and python-control objects;
-- `design`: `design_active` and its result `ActiveDesign`.
+- `design`: `design_active` and its result `ActiveDesign`;
+- `bogie`: `design_active_bogie`, LQG and skyhook on a bogie train's secondary
+  suspension, checked on the whole train under the true sources.
 """
 
 from .layout import DEFAULT_SENSOR_NOISE
@@ -25,6 +27,7 @@ from .schedule import Schedule
 from .design import METHODS, ActiveDesign, design_active
 from .simulation import simulate_schedule
 from .export import save_controller
+from .bogie import BogieActiveDesign, design_active_bogie
 
 __all__ = ["METHODS", "ActiveDesign", "design_active", "DEFAULT_SENSOR_NOISE", "Hardware", "Schedule",
-           "simulate_schedule", "save_controller"]
+           "simulate_schedule", "save_controller", "BogieActiveDesign", "design_active_bogie"]

@@ -60,10 +60,11 @@ from .._arguments import check_instance
 from .._checks import car_list, increasing_grid, real_scalar
 from .._critical import eigensystem
 from .._integrals import integrate
+from .._threads import one_blas_thread
 from ..buffeting import BuffetingForce
 from ..comfort import wd_weighting, weighted_rms_from_psd
 from ..errors import InputError
-from ..model import speed_model
+from ..model import coordinate_layout, speed_model
 from ..parameters import BogieTrainParameters
 from ..ride import system_psds
 from ..statespace import FLOOR_POINTS, plant
@@ -72,8 +73,7 @@ from .certificate import certify
 from .disturbance import disturbance_model
 from .layout import DESIGN_SCALE, sensor_noise as noise_densities
 
-__all__ = ["BogieActiveDesign", "design_active_bogie", "tune_skyhook_bogie", "bogie_loop", "stability_check",
-           "StabilityCheck", "LQGSchedule", "LoopRMS", "loop_rms", "skyhook_controller", "measurement_names"]
+__all__ = ["BogieActiveDesign", "design_active_bogie", "bogie_loop"]
 
 BOGIE_METHODS = ("lqg", "skyhook")
 _ENDS = ("front", "rear")
@@ -114,13 +114,19 @@ class _DesignModel:
 
 
 def _track_filter(U: float, spectrum: tuple[float, float, float]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(A_t, B_t, C_t) in mm: y_t = K / ((s + a)(s + b)) w, w unit-intensity white; rows y_t and y_t'."""
+    """(A_t, B_t, C_t): y_t = K / ((s + a)(s + b)) w, w unit-intensity white, a = U Omega_r, b = U Omega_c.
+
+    The states are y_t (mm) and its slope along the track dy_t/ds = y_t' / U (mm/m = mrad), so that
+    psi_t = -dy_t/ds is a state and A_t = [[0, U], [-U Omega_r Omega_c, -U (Omega_r + Omega_c)]] is linear
+    in U: the controller built on this model stays a polynomial in U (the certificate needs it).
+    Rows of C_t: y_t (mm), psi_t (mrad).
+    """
     amplitude, omega_c, omega_r = spectrum
-    a, b = U * omega_r, U * omega_c
-    gain = math.sqrt(math.pi * amplitude * omega_c**2 * U**3) / DESIGN_SCALE.length
-    A_t = np.array([[0.0, 1.0], [-a * b, -(a + b)]])
+    # y_t'' = -a b y_t - (a + b) y_t' + K w, K^2 = pi A Omega_c^2 U^3; the slope takes (K / U) w
+    gain = math.sqrt(math.pi * amplitude * omega_c**2 * U) / DESIGN_SCALE.length
+    A_t = np.array([[0.0, U], [-U * omega_r * omega_c, -U * (omega_r + omega_c)]])
     B_t = np.array([[0.0], [gain]])
-    C_t = np.array([[1.0, 0.0], [0.0, 1.0]])        # y_t and its rate
+    C_t = np.array([[1.0, 0.0], [0.0, -DESIGN_SCALE.length / DESIGN_SCALE.angle]])
     return A_t, B_t, C_t
 
 
@@ -150,8 +156,7 @@ def _design_model(car: BogieTrainParameters, U: float, buffeting, spectrum, weig
         E_t = np.zeros((B.shape[1], 2))
         for w in (2 * bogie, 2 * bogie + 1):
             E_t[track_y[w]] = C_t[0]
-            # psi_t = -y_t' / U, in mrad from mm and m/s
-            E_t[track_psi[w]] = -C_t[1] / U * DESIGN_SCALE.length / DESIGN_SCALE.angle
+            E_t[track_psi[w]] = C_t[1]          # psi_t = -dy_t/ds
         parts.append(E_t)
     E = np.hstack(parts)
     A_d = scipy.linalg.block_diag(*blocks_A)
@@ -211,7 +216,9 @@ def skyhook_controller(gain: float, cars: tuple[int, ...], roll_off_hz: float | 
 def bogie_loop(params: BogieTrainParameters, controller: tuple, cars: Iterable[int], *, U: float | None = None,
                comfort_cars: Iterable[int] | None = None, feedback: str = "measurements",
                family=None) -> control.StateSpace:
-    """The whole train with a controller on the secondary actuators of ``cars``, SI.
+    """The whole train with a controller on cars' actuators, SI.
+
+    The controller acts on the secondary actuators of ``cars``.
 
     Parameters
     ----------
@@ -236,7 +243,7 @@ def bogie_loop(params: BogieTrainParameters, controller: tuple, cars: Iterable[i
     Returns
     -------
     control.StateSpace
-        Inputs: the track (``y_t[w]``, ``psi_t[w]``), the forces (``Fy[j]``,
+        Inputs: the track (``y_t[w]``, ``psi_t[w]``; not on fixed frames), the forces (``Fy[j]``,
         ``Mz[j]``) and one noise per measurement (``n:<name>``, in its unit);
         outputs: ``a_<point>[j]`` and ``a_wd_<point>[j]`` of the comfort cars,
         ``ds_<end>[j]`` and the commands ``u_<end>[j]`` of the actuated cars.
@@ -259,7 +266,9 @@ def bogie_loop(params: BogieTrainParameters, controller: tuple, cars: Iterable[i
     if feedback not in ("measurements", "secondary_rates"):
         raise InputError(f"feedback = {feedback!r}; allowed: 'measurements', 'secondary_rates'")
     groups = ("floor", "comfort", "secondary", "secondary_rates", "supports")
-    train = plant(family, groups, U=U, inputs=("actuators", "track", "forces"), actuators=cars,
+    # frames held still (bogies="fixed") have no wheelsets and so no track input
+    driven = ("actuators", "track", "forces") if coordinate_layout(params).n_wheelsets else ("actuators", "forces")
+    train = plant(family, groups, U=U, inputs=driven, actuators=cars,
                   output_cars={"floor": sorted(set(shown) | set(cars)), "comfort": list(shown),
                                "secondary": list(cars), "secondary_rates": list(cars), "supports": list(cars)})
     A, B, C, D = (np.asarray(m, dtype=float) for m in (train.A, train.B, train.C, train.D))
@@ -361,16 +370,15 @@ def _car_alone(params: BogieTrainParameters, car: int) -> BogieTrainParameters:
     return params.replace(n_cars=1, **values, **joints)
 
 
-def _car_disturbance(train: BogieTrainParameters, field: BuffetingForce, car: int):
-    """The band-pass model of car ``car``'s two generalized forces under the whole train's field."""
-    whole = disturbance_model(train, field)
+def _car_disturbance(whole, car: int):
+    """The band-pass model of car ``car``'s two generalized forces (of ``whole``, the train's model)."""
     pick = [2 * (car - 1), 2 * (car - 1) + 1]
     return type(whole)(rms=whole.rms[pick], centre_hz=whole.centre_hz[pick], zeta=whole.zeta[pick],
                        U_ref=whole.U_ref)
 
 
 def _lqg(model: _DesignModel, noise_intensity: np.ndarray, sigma: float, n_train: int) -> tuple:
-    """(A_k, B_k, C_k, D_k) of the LQG controller (scaled units), the train's poles shifted by sigma.
+    """(K, L): the LQR and Kalman gains (scaled units), the train's poles shifted by sigma.
 
     Only the train's block is shifted: the track filter's slow pole (-U Omega_r, 0.4 1/s at 20 m/s) is
     neither controllable nor worth estimating faster, and shifting it past the axis would leave the
@@ -385,54 +393,109 @@ def _lqg(model: _DesignModel, noise_intensity: np.ndarray, sigma: float, n_train
     V = np.diag(noise_intensity)
     P = scipy.linalg.solve_continuous_are(shifted.T, model.C_m.T, model.G @ model.G.T, V)
     L = P @ model.C_m.T @ np.linalg.inv(V)
+    return K, L
+
+
+def _observer(model: _DesignModel, K: np.ndarray, L: np.ndarray) -> tuple:
+    """(A_k, B_k, C_k, D_k), scaled units, of u = -K x_hat with the observer on ``model``."""
     A_k = model.A - model.B_u @ K - L @ (model.C_m - model.D_m @ K)
     return A_k, L, -K, np.zeros((K.shape[0], L.shape[1]))
 
 
 class LQGSchedule:
-    """LQG controllers of the actuated cars designed at schedule speeds, interpolated linearly in U (SI).
+    """LQG controllers of the actuated cars designed at schedule speeds (SI in, N out).
 
-    Held below the first and above the last schedule speed. ``controller(U)`` gives (A_k, B_k, C_k,
-    D_k) with the inputs `measurement_names` of the cars and the commands (N) as outputs.
+    Between the schedule speeds the gains K and L are interpolated linearly
+    in U and the observer's model is the design model at U itself (exact),
+    so the controller's matrices are polynomials in U on each interval (the
+    design model's A(U) is quadratic, its track filter linear in U); below
+    the first and above the last schedule speed its controller is held.
+    ``controller(U)`` gives (A_k, B_k, C_k, D_k), inputs `measurement_names`
+    of the cars, outputs the commands u_front[j], u_rear[j] (N).
     """
 
-    def __init__(self, speeds: np.ndarray, controllers: list):
+    def __init__(self, speeds: np.ndarray, gains: list, models: list):
         self.speeds_mps = np.asarray(speeds, dtype=float)
-        self._stack = [np.stack([c[i] for c in controllers]) for i in range(4)]
+        self._gains = gains            # per speed: per car (K, L)
+        self._models = models          # per car: U -> _DesignModel
+        self._ends = [self._at(0, 0.0), self._at(self.speeds_mps.size - 1, 0.0)]
+
+    def _at(self, k: int, t: float, U: float | None = None) -> tuple:
+        s = self.speeds_mps
+        U = s[k] + t * (s[min(k + 1, s.size - 1)] - s[k]) if U is None else U
+        per_car = []
+        for car, model in enumerate(self._models):
+            K0, L0 = self._gains[k][car]
+            K1, L1 = self._gains[min(k + 1, s.size - 1)][car]
+            per_car.append(_to_si(_observer(model(U), (1 - t) * K0 + t * K1, (1 - t) * L0 + t * L1)))
+        return _blocks(per_car)
 
     def controller(self, U: float) -> tuple:
         s = self.speeds_mps
-        if U <= s[0] or s.size == 1:
-            return tuple(m[0] for m in self._stack)
+        if U <= s[0]:
+            return self._ends[0]
         if U >= s[-1]:
-            return tuple(m[-1] for m in self._stack)
+            return self._ends[1]
         k = int(np.searchsorted(s, U)) - 1
-        t = (U - s[k]) / (s[k + 1] - s[k])
-        return tuple((1 - t) * m[k] + t * m[k + 1] for m in self._stack)
+        return self._at(k, (U - s[k]) / (s[k + 1] - s[k]), U)
+
+
+class _ModelPolynomial:
+    """The design model's A, B_u, C_m, D_m at any U from three speeds (Lagrange; they are quadratic in U).
+
+    The train's A(U) and its floor rows are quadratic, the field's filters (w ~ U) and the track's
+    (linear in U) at most quadratic; the noise input G is not a polynomial and is not needed between the
+    schedule speeds. A fourth speed checks the fit.
+    """
+
+    NODES = (100.0, 200.0, 300.0)
+
+    def __init__(self, model):
+        built = [model(U) for U in self.NODES]
+        self.parts = {name: [getattr(m, name) for m in built] for name in ("A", "B_u", "C_m", "D_m")}
+        probe = model(137.0)
+        for name, values in self.parts.items():
+            direct = getattr(probe, name)
+            if np.max(np.abs(self._value(values, 137.0) - direct)) > 1e-9 * max(np.max(np.abs(direct)), 1.0):
+                raise InputError(f"the design model's {name} is not quadratic in U: the schedule's rule fails")
+
+    def _value(self, values: list, U: float) -> np.ndarray:
+        u = self.NODES
+        weights = [(U - u[1]) * (U - u[2]) / ((u[0] - u[1]) * (u[0] - u[2])),
+                   (U - u[0]) * (U - u[2]) / ((u[1] - u[0]) * (u[1] - u[2])),
+                   (U - u[0]) * (U - u[1]) / ((u[2] - u[0]) * (u[2] - u[1]))]
+        return sum(w * v for w, v in zip(weights, values))
+
+    def __call__(self, U: float) -> _DesignModel:
+        values = {name: self._value(parts, U) for name, parts in self.parts.items()}
+        return _DesignModel(G=None, C_z=None, D_z=None, **values)
 
 
 def lqg_schedule(params: BogieTrainParameters, cars: tuple[int, ...], speeds: np.ndarray, field: BuffetingForce,
                  track: TrackIrregularity, weights: dict, noise: dict, sigma: float) -> LQGSchedule:
-    """One LQG per actuated car (its design model alone) at every schedule speed, SI."""
+    """One LQG per actuated car (its design model alone) at every schedule speed."""
     spectrum = _track_spectrum(track)
     intensity = (_noise_density((1,), noise) / DESIGN_SCALE.length) ** 2 / 2   # two-sided, scaled units
-    alone = {car: _car_alone(params, car) for car in cars}
-    buffeting = {car: _car_disturbance(params, field, car) for car in cars}
-    controllers = []
+    whole = disturbance_model(params, field)
+    models = []
+    for car in cars:
+        alone, buffeting = _car_alone(params, car), _car_disturbance(whole, car)
+        models.append(lambda U, alone=alone, buffeting=buffeting: _design_model(alone, float(U), buffeting,
+                                                                                 spectrum, weights))
+    gains = []
     for U in speeds:
         per_car = []
-        for car in cars:
-            model = _design_model(alone[car], float(U), buffeting[car], spectrum, weights)
+        for model in models:
+            # the gains from the model itself (its noise input G is needed here)
+            m = model(U)
             # the disturbance states follow the train's (and its W_d filters') states
-            n_train = model.A.shape[0] - _disturbance_order(buffeting[car])
-            per_car.append(_to_si(_lqg(model, intensity, sigma, n_train)))
-        controllers.append(_blocks(per_car))
-    return LQGSchedule(speeds, controllers)
+            per_car.append(_lqg(m, intensity, sigma, m.A.shape[0] - _DISTURBANCE_ORDER))
+        gains.append(per_car)
+    return LQGSchedule(speeds, gains, [_ModelPolynomial(model) for model in models])
 
 
-def _disturbance_order(buffeting) -> int:
-    """States of the design model's disturbance filters: the field's band-pass pair and two track filters."""
-    return 2 * buffeting.rms.size + 2 * 2
+_DISTURBANCE_ORDER = 2 * 2 + 2 * 2
+"""States of a car's design-model disturbance: the field's two band-pass filters, its two bogies' track filters."""
 
 
 # ---- stability over a range of speeds -------------------------------------------------------------
@@ -507,6 +570,52 @@ class StabilityCheck:
                     and self.certificate.certified and self.certificate.range_mps[1] >= self.range_mps[1])
 
 
+class LoopMatrix:
+    """The closed loop's state matrix at any U, fast: the train's measured plant as its exact quadratic in U.
+
+    The plant from the actuators to the measurements (`measurement_names`) has A(U) = A0 + U A1 + U^2 A2
+    and floor-acceleration rows C(U) quadratic too (they are rows of A), B and D constant: three speeds
+    give the coefficients, a fourth checks them. ``matrix(U, controller)`` closes the loop as
+    `bogie_loop` does (train states, then the controller's), without the performance outputs.
+    """
+
+    def __init__(self, params: BogieTrainParameters, cars: tuple[int, ...], family=None):
+        family = speed_model(params) if family is None else family
+        names = measurement_names(cars)
+
+        def at(U: float):
+            sys = plant(family, ("secondary", "supports", "floor"), U=U, inputs="actuators", actuators=cars,
+                        output_cars={"secondary": list(cars), "supports": list(cars), "floor": list(cars)})
+            rows = [list(sys.output_labels).index(name) for name in names]
+            return (np.asarray(sys.A, dtype=float), np.asarray(sys.B, dtype=float),
+                    np.asarray(sys.C, dtype=float)[rows], np.asarray(sys.D, dtype=float)[rows])
+        (A0, B, C0, D), (A1, _, C1, _), (A2, _, C2, _) = at(0.0), at(1.0), at(2.0)
+        self.A = (A0, (4 * A1 - 3 * A0 - A2) / 2, (A2 - 2 * A1 + A0) / 2)
+        self.C = (C0, (4 * C1 - 3 * C0 - C2) / 2, (C2 - 2 * C1 + C0) / 2)
+        self.B, self.D = B, D
+        probe = 317.0
+        A_p, _, C_p, _ = at(probe)
+        for fitted, direct in ((self.state(probe), A_p), (self.output(probe), C_p)):
+            if np.max(np.abs(fitted - direct)) > 1e-9 * max(np.max(np.abs(direct)), 1.0):
+                raise InputError("the train's plant is not quadratic in U (a fourth speed differs): "
+                                 "the loop's polynomial does not hold")
+
+    def state(self, U: float) -> np.ndarray:
+        return self.A[0] + U * self.A[1] + U * U * self.A[2]
+
+    def output(self, U: float) -> np.ndarray:
+        return self.C[0] + U * self.C[1] + U * U * self.C[2]
+
+    def matrix(self, U: float, controller: tuple) -> np.ndarray:
+        A_k, B_k, C_k, D_k = (np.asarray(m, dtype=float) for m in controller)
+        C_y, D_yu = self.output(U), self.D
+        M = np.linalg.inv(np.eye(D_k.shape[0]) - D_k @ D_yu)
+        u_x, u_k = M @ D_k @ C_y, M @ C_k
+        return np.block([[self.state(U) + self.B @ u_x, self.B @ u_k],
+                         [B_k @ (C_y + D_yu @ u_x), A_k + B_k @ D_yu @ u_k]])
+
+
+@one_blas_thread
 def stability_check(matrix, speed_range: tuple[float, float], step: float, breaks: Iterable[float] = (),
                     certify_range: bool = True) -> StabilityCheck:
     """Eigenvalues of ``matrix(U)`` on a grid of ``step`` m/s (and ``breaks``), the first crossing, a proof.
@@ -540,6 +649,7 @@ def _worst(rms: LoopRMS, car: int, source: str | None = None) -> tuple[str, floa
     return FLOOR_POINTS[i], float(values[i])
 
 
+@one_blas_thread
 def tune_skyhook_bogie(params: BogieTrainParameters, cars: tuple[int, ...], comfort_car: int, sources: dict,
                        noise: dict, force_limit: float, roll_off_hz: float | None = _ROLL_OFF_HZ,
                        grid_density: float = 1.0) -> float:
@@ -585,7 +695,9 @@ def tune_skyhook_bogie(params: BogieTrainParameters, cars: tuple[int, ...], comf
 # ---- the result ----------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class BogieActiveDesign:
-    """An active secondary suspension on a bogie train, checked on the whole train (SI units).
+    """An active secondary suspension checked on the whole train.
+
+    SI units throughout.
 
     Every RMS value is taken on the whole train under the true sources (the
     buffeting field's cross-spectra, the track under every wheelset with its
@@ -635,6 +747,16 @@ class BogieActiveDesign:
         The skyhook gain c, N s/m (None for LQG).
     schedule : LQGSchedule or None
         The LQG controllers per schedule speed (None for skyhook).
+    roll_off_hz : float or None
+        The skyhook's roll-off corner, Hz (None: ideal, or LQG).
+
+    Examples
+    --------
+    >>> from trainss import preset
+    >>> from trainss.active import design_active_bogie
+    >>> d = design_active_bogie(preset("hs-bogie", n_cars=1), "skyhook", gain=1e5, stability_range=None)
+    >>> d.method, d.cars, round(d.passive_wd_rms_mps2, 3)
+    ('skyhook', (1,), 0.339)
     """
 
     method: str
@@ -667,14 +789,43 @@ class BogieActiveDesign:
         return bool(self.stability is not None and self.stability.stable)
 
     def controller(self, U: float | None = None) -> tuple:
-        """(A_k, B_k, C_k, D_k), SI, at speed U (default the check speed): measurements in, commands out."""
+        """The controller's (A_k, B_k, C_k, D_k) at U, SI.
+
+        Inputs `measurement_names` of the cars, outputs the commands (N).
+
+        Parameters
+        ----------
+        U : float, optional
+            Train speed, m/s (default the check speed).
+
+        Returns
+        -------
+        tuple of ndarray
+
+        Examples
+        --------
+        >>> from trainss import preset
+        >>> from trainss.active import design_active_bogie
+        >>> d = design_active_bogie(preset("hs-bogie", n_cars=1), "skyhook", gain=1e5, stability_range=None)
+        >>> [m.shape for m in d.controller()]
+        [(2, 2), (2, 6), (2, 2), (2, 6)]
+        """
         U = self.U_mps if U is None else real_scalar("U", U, low=0.0, unit="m/s")
         if self.schedule is not None:
             return self.schedule.controller(U)
         return skyhook_controller(self.gain, self.cars, self.roll_off_hz)
 
     def to_dict(self) -> dict:
-        """JSON-ready summary (SI)."""
+        """JSON-ready summary (SI).
+
+        Examples
+        --------
+        >>> from trainss import preset
+        >>> from trainss.active import design_active_bogie
+        >>> d = design_active_bogie(preset("hs-bogie", n_cars=1), "skyhook", gain=1e5, stability_range=None)
+        >>> d.to_dict()["within_limits"]
+        True
+        """
         stability = self.stability
         return {"method": self.method, "cars": list(self.cars), "comfort_car": self.comfort_car,
                 "U_mps": self.U_mps, "worst_point": self.worst_point,
@@ -690,6 +841,7 @@ _STABILITY_RANGE = (0.0, 400.0)
 _MAX_SPEED = 1000.0
 
 
+@one_blas_thread
 def design_active_bogie(params: BogieTrainParameters, method: str = "lqg", *, cars: Iterable[int] | None = None,
                         comfort_car: int | None = None, field: BuffetingForce | None = None,
                         track: TrackIrregularity | None = None, acceleration_scale: float = 0.1,
@@ -698,7 +850,9 @@ def design_active_bogie(params: BogieTrainParameters, method: str = "lqg", *, ca
                         roll_off_hz: float | None = _ROLL_OFF_HZ, sensor_noise: dict | None = None,
                         stability_range: tuple[float, float] | None = _STABILITY_RANGE, check_step: float = 2.0,
                         certify_range: bool = True, grid_density: float = 1.0) -> BogieActiveDesign:
-    """Design an active secondary suspension on a bogie train and check it on the whole train.
+    """LQG or skyhook on a bogie train's secondary suspension, checked.
+
+    The design is checked on the whole train.
 
     The actuators are the secondary lateral actuators of ``cars`` (between
     body and bogie frame, the reaction on the frame; `trainss.plant`'s
@@ -735,7 +889,7 @@ def design_active_bogie(params: BogieTrainParameters, method: str = "lqg", *, ca
     sigma : float
         LQG: the design model's train poles are shifted by sigma, 1/s (0 to 10).
     schedule_speeds : array_like, optional
-        LQG design speeds, m/s (> 0; default 20, 40, ..., 400 and ``params.U``).
+        LQG design speeds, m/s (> 0; default 10, 20, ..., 400 and ``params.U``).
     gain : float, optional
         Skyhook gain c, N s/m (1e2 to 1e7; default tuned, `tune_skyhook_bogie`).
     roll_off_hz : float or None
@@ -762,7 +916,7 @@ def design_active_bogie(params: BogieTrainParameters, method: str = "lqg", *, ca
     >>> from trainss.active import design_active_bogie
     >>> d = design_active_bogie(preset("hs-bogie", n_cars=1), "skyhook", gain=1e5, stability_range=None)
     >>> d.worst_point, round(d.reduction, 2), bool(d.force_rms_n.max() < 5e3)
-    ('rear', 0.42, True)
+    ('rear', 0.41, True)
     """
     check_instance("params", params, BogieTrainParameters)
     if params.jacobs or params.bogies != "free":
@@ -798,7 +952,7 @@ def design_active_bogie(params: BogieTrainParameters, method: str = "lqg", *, ca
     schedule, c = None, None
     if method == "lqg":
         if schedule_speeds is None:
-            speeds = np.unique(np.concatenate([np.arange(20.0, 401.0, 20.0), [U]]))
+            speeds = np.unique(np.concatenate([np.arange(10.0, 401.0, 10.0), [U]]))
         else:
             speeds = increasing_grid("schedule_speeds", schedule_speeds, low=0.0, low_open=True, unit="m/s")
         schedule = lqg_schedule(params, cars, speeds, field, track, weights, noise, sigma)
@@ -827,8 +981,10 @@ def design_active_bogie(params: BogieTrainParameters, method: str = "lqg", *, ca
     limit = weights["force"] * DESIGN_SCALE.force
     stability, passive_critical = None, None
     if stability_range is not None:
+        loop_matrix = LoopMatrix(params, cars, family)
+
         def matrix(speed: float) -> np.ndarray:
-            return bogie_loop(params, controller(speed), cars, U=speed, comfort_cars=[comfort], family=family).A
+            return loop_matrix.matrix(speed, controller(speed))
         stability = stability_check(matrix, stability_range, step, breaks, bool(certify_range))
         passive_check = stability_check(family.state_matrix, stability_range, step, (), False)
         passive_critical = passive_check.critical_speed_mps
