@@ -58,7 +58,7 @@ import scipy.optimize
 
 from .._arguments import check_instance
 from .._checks import car_list, increasing_grid, real_scalar
-from .._critical import eigensystem
+from .._critical import eigensystem, system_all_decaying
 from .._integrals import integrate
 from .._threads import one_blas_thread
 from ..buffeting import BuffetingForce
@@ -524,15 +524,17 @@ class _Lowest:
     lowest: float
 
 
-def _abscissa(A: np.ndarray) -> float:
-    return float(np.max(np.linalg.eigvals(A).real))
+def _spectrum(A: np.ndarray) -> tuple[float, bool]:
+    """(largest real part, 1/s; asymptotically stable) of a loop matrix, by `trainss._critical`'s verdict."""
+    eigenvalues = eigensystem(A)
+    return float(np.max(eigenvalues.real)), bool(system_all_decaying(eigenvalues))
 
 
-def _first_crossing(abscissa, lo: float, hi: float, tol: float = 1e-3) -> float:
-    """The speed in (lo, hi] where the spectral abscissa (negative at lo, positive at hi) crosses zero."""
+def _first_crossing(decays, lo: float, hi: float, tol: float = 1e-3) -> float:
+    """The speed in (lo, hi] where the loop stops decaying (stable at lo, not at hi), bisected to ``tol``."""
     while hi - lo > tol:
         mid = 0.5 * (lo + hi)
-        if abscissa(mid) < 0:
+        if decays(mid):
             lo = mid
         else:
             hi = mid
@@ -625,15 +627,17 @@ def stability_check(matrix, speed_range: tuple[float, float], step: float, break
     lo, hi = speed_range
     breaks = [b for b in breaks if lo <= b <= hi]
     speeds = np.unique(np.concatenate([np.arange(lo, hi, step), [hi], breaks]))
-    abscissa = np.array([_abscissa(matrix(float(U))) for U in speeds])
-    unstable = np.flatnonzero(abscissa >= 0)
+    spectra = [_spectrum(matrix(float(U))) for U in speeds]
+    abscissa = np.array([a for a, _ in spectra])
+    unstable = np.flatnonzero([not stable for _, stable in spectra])
     critical = None
     top = hi
     if unstable.size:
         first = int(unstable[0])
         if first == 0:
             return StabilityCheck((lo, hi), speeds, abscissa, float(lo), None)
-        critical = _first_crossing(lambda U: _abscissa(matrix(U)), float(speeds[first - 1]), float(speeds[first]))
+        critical = _first_crossing(lambda U: _spectrum(matrix(U))[1], float(speeds[first - 1]),
+                                   float(speeds[first]))
         top = float(speeds[first - 1])
     certificate = None
     if certify_range and top > lo:
