@@ -94,7 +94,7 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
     axes[0].set_ylim(0.0, None)
     axes[1].set_ylabel("largest RMS secondary stroke (mm)")
     axes[1].set_ylim(0.0, None)
-    axes[0].legend(fontsize="x-small", loc="upper right")
+    axes[0].legend(fontsize="x-small", loc="center right")
     axes[1].legend(fontsize="x-small", loc="lower right")
     axes[1].set_title(f"bump stops at ±{lqg.clearance_m * 1e3:.0f} mm: 3 sigma ≤ {lqg.clearance_m * 1e3 / 3:.1f} mm",
                       fontsize="small")
@@ -146,17 +146,17 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
     checks.append(Check.verification(
         FIGURE, "passive tail car through the loop's machinery vs ride_response (rel. diff.)",
         abs(passive / reference - 1), 0.0, "1", atol=1e-6,
-        note="the loop with a zero controller through trainss.ride.system_psds against ride_response; they differ "
-             "only by the modal grid, which holds the controller's eigenvalues too (tests/test_active_bogie.py "
-             "finds 1e-9 with the same grid)"))
+        note="the loop with a zero controller (no states: the same modal grid) through trainss.ride.system_psds "
+             "against ride_response's combined W_d RMS of the tail car's worst point"))
     best_lqg = min((d.wd_rms_mps2 for _, d in lqg_sweep if d is not None and d.force_rms_n.max() <= FORCE_LIMIT),
                    default=float("nan"))
     unstable = [value for value, d in lqg_sweep if d is None]
     checks.append(Check.context(
         FIGURE, "LQG sweep: least worst-point W_d RMS within 5 kN", best_lqg, "m/s^2",
         note=("the whole train is unstable at 300 km/h with acceleration_scale "
-              f"{', '.join(f'{v:g}' for v in unstable)} m/s^2: the design model (the car alone, no couplers) "
-              "stops being good enough" if unstable else "every weight of the sweep is stable")))
+              f"{', '.join(f'{v:g}' for v in unstable)} m/s^2, the one-car train is not: the design model (the "
+              "car alone, without its neighbours) stops being good enough" if unstable
+              else "every weight of the sweep is stable")))
     return checks
 
 
