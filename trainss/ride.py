@@ -47,8 +47,8 @@ from .parameters import TrainParameters
 from .plots import plot_ride_response
 from .statespace import FLOOR_POINTS, input_names, output_names, plant
 
-__all__ = ["RandomSource", "BuffetingSource", "RideStatistics", "RideResponse", "ride_response", "COMBINED",
-           "RIDE_OUTPUTS"]
+__all__ = ["RandomSource", "BuffetingSource", "RideStatistics", "RideResponse", "ride_response", "system_psds",
+           "COMBINED", "RIDE_OUTPUTS"]
 
 COMBINED = "combined"
 """The name of the sum of every source's PSD in a `RideResponse` (no source may take it)."""
@@ -1168,7 +1168,9 @@ def _output_rows(params: TrainParameters, layout) -> dict:
 @one_blas_thread
 def system_psds(sys: control.StateSpace, params: TrainParameters, sources: Any, *,
                 grid_density: float = 1.0) -> tuple[np.ndarray, np.ndarray, dict]:
-    """PSDs of any system's outputs under the sources, by `ride_response`'s machinery.
+    """Output PSDs of any stable system under the ride sources.
+
+    By `ride_response`'s machinery.
 
     The system (a closed loop, say) must have every input of each source's
     group (`trainss.statespace.input_names`), side by side in their order;

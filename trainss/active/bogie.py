@@ -854,7 +854,7 @@ def design_active_bogie(params: BogieTrainParameters, method: str = "lqg", *, ca
                         roll_off_hz: float | None = _ROLL_OFF_HZ, sensor_noise: dict | None = None,
                         stability_range: tuple[float, float] | None = _STABILITY_RANGE, check_step: float = 2.0,
                         certify_range: bool = True, grid_density: float = 1.0) -> BogieActiveDesign:
-    """LQG or skyhook on a bogie train's secondary suspension, checked.
+    """LQG or skyhook on a bogie train's secondary actuators.
 
     The design is checked on the whole train.
 
