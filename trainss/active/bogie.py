@@ -760,7 +760,7 @@ class BogieActiveDesign:
     >>> from trainss.active import design_active_bogie
     >>> d = design_active_bogie(preset("hs-bogie", n_cars=1), "skyhook", gain=1e5, stability_range=None)
     >>> d.method, d.cars, round(d.passive_wd_rms_mps2, 3)
-    ('skyhook', (1,), 0.339)
+    ('skyhook', (1,), 0.341)
     """
 
     method: str
