@@ -12,28 +12,34 @@ with the -g phi a real accelerometer reads), each with white noise of
 `DEFAULT_SENSOR_NOISE`'s densities.
 
 **Design model.** Each actuated car alone (a one-car bogie train: its body
-and its two frames on kinematic wheelsets), in mm, mrad and kN, with
+and its two frames on kinematic wheelsets, no couplers), in mm, mrad and kN,
+with
 
 - the buffeting field's generalized forces on that car (``Fy``, ``Mz``) as
-  `trainss.active.disturbance`'s band-pass noise (variance ~ U^4, centre ~ U);
+  `trainss.active.disturbance`'s band-pass noise (variance ~ U^4, centre ~ U),
+  fitted to that car's forces in the whole train's field;
 - the track: each bogie's alignment as the exact rational shaping filter of
   the published spectrum S(Omega) = A Omega_c^2 / ((Omega^2 + Omega_r^2)
   (Omega^2 + Omega_c^2)) met at speed U, y_t = K / ((s + U Omega_r) (s + U
   Omega_c)) w with K^2 = pi A Omega_c^2 U^3 (one-sided temporal PSD 2 |H|^2 =
-  (2 pi / U) S(2 pi f / U)), and psi_t = -y_t' / U; the two wheelsets of a
+  (2 pi / U) S(2 pi f / U)), its states y_t and the slope dy_t/ds (so that
+  the filter is linear in U) and psi_t = -dy_t/ds; the two wheelsets of a
   bogie see the same alignment and the two bogies independent ones (the
-  design model neglects the wheelset delays; the check does not);
+  design model neglects the wheelset delays and the neighbours; the check
+  does not);
 - the performance: the W_d-weighted floor accelerations (front, centre, rear)
   over ``acceleration_scale``, the secondary strokes over ``stroke_scale``
   and the commands over ``force_limit`` (Bryson).
 
-LQG: LQR and Kalman filter on that model, poles shifted by ``sigma``; the
-controller is designed at every schedule speed and its matrices are
-interpolated linearly in U between them (held below the first and above the
-last). Skyhook: u = -c w_r / (s + w_r) v, the body's absolute velocity at
+LQG: LQR and Kalman filter on that model, the train's poles shifted by
+``sigma``, at every schedule speed; between them the gains are interpolated
+linearly in U and the observer's model is the design model at U (held below
+the first and above the last). Interpolating the controller's matrices
+instead left the 16-car loop unstable between most schedule speeds below
+90 m/s. Skyhook: u = -c w_r / (s + w_r) v, the body's absolute velocity at
 the actuator fed back with the gain c (N s/m) through a roll-off, c tuned
-(`tune_skyhook_bogie`) for the least worst-point W_d RMS with the RMS force
-within the limit.
+(`tune_skyhook_bogie`) on the whole train for the least worst-point W_d RMS
+with the RMS force within the limit.
 
 **Checks** use the true sources: the closed loop of the whole train (every
 car, every wheelset) with the controller, driven by the buffeting field's
@@ -41,8 +47,10 @@ cross-spectra and the track's (every wheelset's delay, `trainss.TrackIrregularit
 through `trainss.ride.system_psds` (the modal grid and modal sum of
 `trainss.ride_response`), W_d by `trainss.comfort.weighted_rms_from_psd`, plus
 the sensor noise's share by the closed loop's Lyapunov equation. Stability
-between the check speeds is proved (`stability_certificate`: Gershgorin discs
-of the closed loop's matrix, an exact polynomial in U on each piece).
+over a speed range (`stability_check`): the loop's eigenvalues on a grid, the
+first crossing bisected, and stability between the grid speeds proved below
+it by `trainss.active.certificate` (the loop's matrix is a polynomial of
+degree at most 3 in U between schedule speeds, `LoopMatrix`).
 """
 
 from __future__ import annotations
