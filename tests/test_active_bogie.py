@@ -173,5 +173,7 @@ def test_bad_input_names_the_argument():
         design_active_bogie(train.replace(U=0.0))
     with pytest.raises(InputError, match="jacobs"):
         design_active_bogie(train.replace(jacobs=True))
-    with pytest.raises(TypeError, match="params"):
+    with pytest.raises(InputError, match="params is a TrainParameters; the secondary actuators need a Bogie"):
         design_active_bogie(trainss.preset("sakuma2008-table2"))
+    with pytest.raises(TypeError, match="params = 'x' is not a TrainParameters"):
+        design_active_bogie("x")

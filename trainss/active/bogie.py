@@ -64,7 +64,7 @@ import numpy as np
 import scipy.linalg
 import scipy.optimize
 
-from .._arguments import check_instance
+from .._arguments import check_instance, check_params
 from .._checks import car_list, increasing_grid, real_scalar
 from .._critical import eigensystem, system_all_decaying
 from .._integrals import integrate
@@ -88,6 +88,15 @@ _ENDS = ("front", "rear")
 _MEASURED = (("ds", "secondary", "stroke"), ("v", "supports", "velocity"), ("a", "floor", "acceleration"))
 _SKYHOOK_RANGE = (1e2, 1e7)      # N s/m
 _ROLL_OFF_HZ = 20.0
+
+
+def _bogie_train(params: Any) -> BogieTrainParameters:
+    """``params`` if it is a bogie train: a train at all first (`check_params`), then one on bogies."""
+    check_params(params)
+    if not isinstance(params, BogieTrainParameters):
+        raise InputError(f"params is a {type(params).__name__}; the secondary actuators need a "
+                         "BogieTrainParameters train (e.g. trainss.preset('hs-bogie'))")
+    return params
 
 
 # ---- the signals ----------------------------------------------------------------------------------
@@ -265,7 +274,7 @@ def bogie_loop(params: BogieTrainParameters, controller: tuple, cars: Iterable[i
     >>> loop.output_labels[-2:]
     ['u_front[2]', 'u_rear[2]']
     """
-    check_instance("params", params, BogieTrainParameters)
+    _bogie_train(params)
     cars = tuple(car_list("cars", list(cars), params.n_cars))
     shown = cars if comfort_cars is None else tuple(car_list("comfort_cars", list(comfort_cars), params.n_cars))
     U = float(params.U if U is None else real_scalar("U", U, low=0.0, unit="m/s"))
@@ -930,7 +939,7 @@ def design_active_bogie(params: BogieTrainParameters, method: str = "lqg", *, ca
     >>> d.worst_point, round(d.reduction, 2), bool(d.force_rms_n.max() < 5e3)
     ('rear', 0.41, True)
     """
-    check_instance("params", params, BogieTrainParameters)
+    _bogie_train(params)
     if params.jacobs or params.bogies != "free":
         raise InputError(f"params: jacobs = {params.jacobs!r}, bogies = {params.bogies!r}; the design model is "
                          "a car on its own two free bogies (jacobs = False, bogies = 'free')")
