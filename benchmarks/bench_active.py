@@ -38,8 +38,8 @@ def _baseline_loop(design, U: float, groups) -> control.StateSpace:
     train = plant(speed_model(design.params), tuple(dict.fromkeys(list(groups) + ["strokes", "supports", "floor"])),
                   U=U, inputs=("forces", "actuators"), actuators=design.actuators, name="train")
     controller = design.controller(U)
-    names = [n for n in train.output_labels if n.split("[")[0] in {"a_wd_front", "a_wd_centre", "a_wd_rear",
-                                                                    "d_front", "d_rear"}] if groups else [train.output_labels[0]]
+    wanted = {"a_wd_front", "a_wd_centre", "a_wd_rear", "d_front", "d_rear"}
+    names = [n for n in train.output_labels if n.split("[")[0] in wanted] if groups else [train.output_labels[0]]
     forces = [n for n in train.input_labels if n.startswith(("Fy", "Mz"))]
     return control.interconnect([train, controller], inplist=forces, inputs=forces, outlist=names, outputs=names,
                                 check_unused=False)
