@@ -7,7 +7,6 @@ from __future__ import annotations
 import json
 import math
 import re
-import time
 import tracemalloc
 
 import numpy as np
@@ -15,6 +14,8 @@ import pytest
 import scipy.special
 
 import trainss.buffeting.grids as buffeting_grids
+import trainss.buffeting.spectra as buffeting_spectra
+import trainss.design.problem as design_problem
 from trainss import (
     BuffetingForce,
     InputError,
@@ -120,11 +121,15 @@ def test_a_speed_refused_alone_leaves_the_others_computed(monkeypatch, capsys):
 
 
 # ---- 4. memory before the work ------------------------------------------------------------------------
-def test_the_memory_of_many_speeds_is_refused_before_any_work(capsys):
-    clock = time.perf_counter()
+def _no_work(*args, **kwargs):
+    raise AssertionError("the work started before the refusal")
+
+
+def test_the_memory_of_many_speeds_is_refused_before_any_work(capsys, monkeypatch):
+    # the work begins with the first speed's matrices: none is assembled before the refusal
+    monkeypatch.setattr(buffeting_spectra, "assemble", _no_work)
     with memory_limit_override(100e6), pytest.raises(TooLargeError, match=r"399001 speeds .* would need about"):
         buffeting_response(TABLE2, BuffetingForce(), np.arange(1.0, 400.0005, 0.001))
-    assert time.perf_counter() - clock < 2.0
     # main: 1:400:0.001 still growing at 180 s; the JSON report alone is estimated before the run
     status, _, err = run(capsys, "buffeting", "--speeds", "1:400:0.001", "--json", "--max-memory", "4G")
     assert status == 2 and "the JSON report of 399001 speeds" in err and "would need about" in err
@@ -193,11 +198,13 @@ def test_numbers_only_one_type_rule(field, value):
     (("--objective", "comfort", "--band", "-0.1"), "band = -0.1 is out of range"),
     (("--n-speeds", "5000000"), "at 5000000 force speeds would need about"),
 ])
-def test_design_refuses_its_band_before_any_work(capsys, words, named):
-    # main: the comfort objective accepted both; 5 million speeds solved two steady states (16 s) first
-    clock = time.perf_counter()
+def test_design_refuses_its_band_before_any_work(capsys, monkeypatch, words, named):
+    # main: the comfort objective accepted both; 5 million speeds solved two steady states (16 s) first:
+    # now neither the band's grid nor a steady state is computed before the refusal
+    monkeypatch.setattr(design_problem, "design_band", _no_work)
+    monkeypatch.setattr(design_problem, "steady_state", _no_work)
     status, _out, err = run(capsys, "design-dampers", *words)
-    assert status == 2 and named in err and time.perf_counter() - clock < 5.0
+    assert status == 2 and named in err
 
 
 # ---- 6. undamped trains ---------------------------------------------------------------------------------
