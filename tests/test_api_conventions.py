@@ -120,7 +120,7 @@ PLOTS = {
         lambda ax: plots.plot_buffeting_response(result("buffeting"), "psd", ax=ax), 1),
     "trainss.buffeting.spectra.BuffetingResponse.plot": (lambda ax: result("buffeting").plot("speeds", ax=ax), 1),
     "trainss.plots.plot_ride_response": (lambda ax: plots.plot_ride_response(result("ride"), "psd", ax=ax), 1),
-    "trainss.ride.RideResponse.plot": (lambda ax: result("ride").plot("speeds", quantity="wz", ax=ax), 1),
+    "trainss.ride.results.RideResponse.plot": (lambda ax: result("ride").plot("speeds", quantity="wz", ax=ax), 1),
     "trainss.plots.plot_active_design": (lambda ax: plots.plot_active_design(result("active"), ax=ax), 2),
     "trainss.active.design.ActiveDesign.plot": (lambda ax: result("active").plot(ax=ax), 2),
     "trainss.plots.plot_active_robustness": (lambda ax: plots.plot_active_robustness(result("active"), ax=ax), 3),

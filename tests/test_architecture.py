@@ -274,7 +274,7 @@ OTHER_EIGENPROBLEMS = {  # not the state matrix of a system
     ("active", "_stabilizing_riccati"): "the Riccati solution's definiteness",
     ("active", "hinf_norm"): "the Hamiltonian of the H-infinity norm's imaginary-axis test",
     ("active", "is_below"): "the Hamiltonian of the H-infinity norm's imaginary-axis test",
-    ("ride", "_spectral_factor"): "the Hermitian factor L L^H of a random source's cross-spectral matrix",
+    ("ride", "spectral_factor"): "the Hermitian factor L L^H of a random source's cross-spectral matrix",
 }
 INSTABILITY_TESTS_ELSEWHERE: dict[tuple[str, str], str] = {}  # to `_critical`'s classifiers
 TOO_LARGE_ELSEWHERE: dict[tuple[str, str], str] = {}  # to a refusal of `_limits`
@@ -490,7 +490,6 @@ def test_the_public_api_is_curated():
 # ---- no module over 900 lines ------------------------------------------------------------------------
 MAX_MODULE_LINES = 900
 LONG_MODULES_ELSEWHERE = {  # to be split; an entry that is no longer over the limit fails, so the list only shrinks
-    "trainss/ride.py": "the ride response, its sources' grids and system_psds: to be split",
     "trainss/plots.py": "every result's plot: to be split by result family",
     "trainss/active/bogie.py": "the bogie train's design model, loop, LQG/skyhook and checks: to be split",
 }
