@@ -191,7 +191,7 @@ TAKES_KWARGS = {
     "trainss.statespace.plants": lambda **extra: trainss.plants(result("speed_model"), [10.0, 20.0], **extra),
     "trainss.parameters.train.TrainParameters.replace": lambda **extra: trainss.TrainParameters().replace(**extra),
     "trainss.parameter_sets.preset": lambda **extra: trainss.preset("sakuma2008-table2", **extra),
-    "trainss.plots.plot_damper_locus": lambda **extra: plots.plot_damper_locus(result("damper_locus"), **extra),
+    "trainss.plots.dampers.plot_damper_locus": lambda **extra: plots.plot_damper_locus(result("damper_locus"), **extra),
     "trainss.response.train_transmission.Transmission.plot": lambda **extra: result("transmission").plot(**extra),
     "trainss.stability.EigenLoci.plot": lambda **extra: result("eigen_loci").plot(**extra),
     "trainss.stability.EigenLoci.root_locus": lambda **extra: result("eigen_loci").root_locus(**extra),

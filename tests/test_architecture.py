@@ -490,7 +490,6 @@ def test_the_public_api_is_curated():
 # ---- no module over 900 lines ------------------------------------------------------------------------
 MAX_MODULE_LINES = 900
 LONG_MODULES_ELSEWHERE = {  # to be split; an entry that is no longer over the limit fails, so the list only shrinks
-    "trainss/plots.py": "every result's plot: to be split by result family",
     "trainss/active/bogie.py": "the bogie train's design model, loop, LQG/skyhook and checks: to be split",
 }
 
