@@ -489,9 +489,7 @@ def test_the_public_api_is_curated():
 
 # ---- no module over 900 lines ------------------------------------------------------------------------
 MAX_MODULE_LINES = 900
-LONG_MODULES_ELSEWHERE = {  # to be split; an entry that is no longer over the limit fails, so the list only shrinks
-    "trainss/active/bogie.py": "the bogie train's design model, loop, LQG/skyhook and checks: to be split",
-}
+LONG_MODULES_ELSEWHERE: dict[str, str] = {}  # to be split; an entry no longer over the limit fails (it only shrinks)
 
 
 def test_no_module_is_over_900_lines():
