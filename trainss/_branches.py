@@ -411,8 +411,8 @@ def _follow_assigned(omega: np.ndarray, shapes: np.ndarray, M: np.ndarray) -> np
         step[i, rows] = cols
     index = np.empty((n, m), dtype=np.intp)
     index[0] = np.arange(m)
-    for i in range(n - 1):
-        index[i + 1] = step[i, index[i]]
+    for j in range(n - 1):
+        index[j + 1] = step[j, index[j]]
     return index
 
 

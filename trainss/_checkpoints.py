@@ -344,9 +344,11 @@ class Checkpoints:
         """Create (or, without ``resume``, empty) the directory and write the manifest."""
         self.check_ownership()
         if self.directory.exists():
-            manifest = self._manifest()
             if resume:
-                self._check_problem(manifest, manifest["fingerprint"], str(self.directory))
+                # check_ownership has just read this manifest: a directory without one is refused there
+                found = self._manifest()
+                assert found is not None
+                self._check_problem(found, found["fingerprint"], str(self.directory))
             else:
                 self._remove_ours()
         remove_stale_temporaries(self.out.parent, self.directory.name)
@@ -367,7 +369,9 @@ class Checkpoints:
 
     def save(self, index: int, result: dict[str, np.ndarray]) -> None:
         buffer = io.BytesIO()
-        np.savez(buffer, **result, fingerprint=np.array(self.fingerprint),
+        # the stub's savez has NumPy 2's allow_pickle: bool, which mypy matches **result against too;
+        # the keys are array names, and passing allow_pickle would store one more array on NumPy 1.x
+        np.savez(buffer, **result, fingerprint=np.array(self.fingerprint),  # type: ignore[arg-type]
                  problem=np.array(json.dumps(self.description, sort_keys=True)))
         atomic_write(self.path(index), buffer.getvalue())
 

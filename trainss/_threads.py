@@ -25,7 +25,7 @@ from __future__ import annotations
 import functools
 import threading
 from collections.abc import Callable
-from typing import TypeVar
+from typing import TypedDict, TypeVar
 
 from threadpoolctl import ThreadpoolController
 
@@ -37,8 +37,16 @@ LARGE_DENSE_STATES = 1000
 
 _F = TypeVar("_F", bound=Callable)
 _lock = threading.RLock()
-# depth of nesting, the count in force at the outermost entry (the cap), the count set now
-_state = {"controller": None, "depth": 0, "outer": None, "now": None}
+
+
+class _State(TypedDict):
+    controller: ThreadpoolController | None
+    depth: int  # of nesting
+    outer: int | None  # the count in force at the outermost entry (the cap); None before the first
+    now: int | None  # the count set now; None before the first entry
+
+
+_state: _State = {"controller": None, "depth": 0, "outer": None, "now": None}
 
 
 def _controller() -> ThreadpoolController:
@@ -69,7 +77,9 @@ class _Limited:
         with _lock:
             if _state["depth"] == 0:
                 _state["outer"] = _state["now"] = _threads_now()
-            wanted, self.before = min(self.threads, _state["outer"]), _state["now"]
+            outer, now = _state["outer"], _state["now"]
+            assert outer is not None and now is not None  # both set at the outermost entry
+            wanted, self.before = min(self.threads, outer), now
             _state["depth"] += 1
         self.limiter = None
         if wanted != self.before:

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -149,9 +150,12 @@ class TravellingForce:
                 raise InputError("the default V_E = 0.8 U needs a moving train (U = 0): give two of "
                                  "wavelength, speed and frequency")
             speed = DEFAULT_SPEED_RATIO * U
+        # at least two of the three are set by now
         if wavelength is None:
+            assert speed is not None and frequency is not None
             wavelength = speed / frequency
         elif speed is None:
+            assert frequency is not None
             speed = frequency * wavelength
         elif frequency is None:
             frequency = speed / wavelength
@@ -159,15 +163,15 @@ class TravellingForce:
             _merge("speed", speed, "frequency * wavelength", frequency * wavelength)
         return dataclasses.replace(self, wavelength=wavelength, speed=speed, frequency=frequency)
 
-    def _require_resolved(self) -> None:
-        if not self.is_resolved:
+    def _resolved_frequency(self) -> float:
+        if self.wavelength is None or self.speed is None or self.frequency is None:
             raise InputError("this force is not fully specified; call force.resolve(params) first")
+        return self.frequency
 
     @property
     def omega(self) -> float:
         """Angular frequency omega_E = 2 pi V_E / lambda_E, rad/s."""
-        self._require_resolved()
-        return 2 * math.pi * self.frequency
+        return 2 * math.pi * self._resolved_frequency()
 
     @property
     def wavenumber(self) -> float:
@@ -179,8 +183,7 @@ class TravellingForce:
     @property
     def period(self) -> float:
         """1 / f_E, s."""
-        self._require_resolved()
-        return 1.0 / self.frequency
+        return 1.0 / self._resolved_frequency()
 
     def amplitude(self, params: TrainParameters) -> float:
         """F_E = C_E rho_f a U^2 / 2, the force per unit length, N/m.
@@ -236,7 +239,7 @@ def _merge(name: str, value: float | None, source: str, derived: float) -> float
     return value
 
 
-def _car_shape_factors(half_lengths: np.ndarray, k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _car_shape_factors(half_lengths: np.ndarray, k: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Integrals of exp(-i k zeta) and zeta exp(-i k zeta) over [-l, l].
 
     Written in x = k l as 2 l sin(x)/x and 2i l^2 (x cos x - sin x)/x^2, so that
@@ -471,6 +474,7 @@ def force_zero_wavelengths(car_length: float, component: str = "lateral", count:
     car_length = real_scalar("car_length", car_length, low=0.0, low_open=True, unit="m")
     one_of("component", component, ("lateral", "yaw"))
     count = positive_int("count", count)
+    shape: Callable[[float], float]
     if component == "lateral":
         shape, brackets = np.sin, [(n * np.pi - 1.0, n * np.pi + 1.0) for n in range(1, count + 1)]
     else:

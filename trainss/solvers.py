@@ -77,7 +77,8 @@ _LARGEST_ENTRY = 1e300
 
 
 def _dense(m) -> np.ndarray:
-    return np.asarray(m.toarray() if sp.issparse(m) else m)
+    # scipy-stubs narrow issparse to the empty SparseABC, not the sparse matrix it is
+    return np.asarray(m.toarray() if sp.issparse(m) else m)  # type: ignore[attr-defined]
 
 
 def _sparse(m) -> sp.csr_matrix:
@@ -142,10 +143,11 @@ def dynamic_stiffness(mats: TrainMatrices, omega: complex) -> np.ndarray:
     return _dense(mats.K) - omega**2 * _dense(mats.M) + 1j * omega * _dense(mats.C)
 
 
-def _harmonic_inputs(mats: TrainMatrices, omega: ArrayLike, forces: ArrayLike):
+def _harmonic_inputs(mats: TrainMatrices, omega_in: ArrayLike,
+                     forces_in: ArrayLike) -> tuple[int, np.ndarray, np.ndarray]:
     n = _check_square(mats)
-    omega = real_points("omega", omega)
-    forces = np.asarray(forces, dtype=complex)
+    omega = real_points("omega", omega_in)
+    forces = np.asarray(forces_in, dtype=complex)
     n_inputs = mats.B.shape[1]
     if forces.shape not in ((n_inputs,), (omega.size, n_inputs)):
         raise InputError(f"forces has shape {forces.shape}; expected ({n_inputs},) or "
@@ -210,11 +212,11 @@ def harmonic_response(mats: TrainMatrices, omega: ArrayLike, forces: ArrayLike) 
     >>> q.shape
     (5, 4000)
     """
-    n, omega, forces = _harmonic_inputs(mats, omega, forces)
+    n, points, phasors = _harmonic_inputs(mats, omega, forces)
     lower, upper = _bandwidths(mats.M, mats.C, mats.K)
     if _is_narrow_band(n, lower, upper):
-        return _harmonic_banded(mats, omega, forces, lower, upper)
-    return _harmonic_dense(mats, omega, forces)
+        return _harmonic_banded(mats, points, phasors, lower, upper)
+    return _harmonic_dense(mats, points, phasors)
 
 
 def _harmonic_dense(mats: TrainMatrices, omega: np.ndarray, forces: np.ndarray) -> np.ndarray:
@@ -332,7 +334,8 @@ def _pencil_eig_dense(mats: TrainMatrices) -> tuple[np.ndarray, np.ndarray]:
     eye, zero = np.eye(n), np.zeros((n, n))
     A = np.block([[zero, eye], [-K, -C]])
     E = np.block([[eye, zero], [zero, M]])
-    return scipy.linalg.eig(A, E)
+    # scipy-stubs type eig(a, b) (right=True by default) as returning w alone; it returns (w, vr)
+    return scipy.linalg.eig(A, E)  # type: ignore[return-value]
 
 
 def _pencil_eig_shift_invert(mats: TrainMatrices, sigma: complex, count: int,
@@ -396,7 +399,8 @@ class Trajectory:
     qdot: np.ndarray
 
 
-def _time_inputs(mats: TrainMatrices, forces, timepts, q0, qdot0, every):
+def _time_inputs(mats: TrainMatrices, forces, timepts, q0, qdot0, every
+                 ) -> tuple[int, np.ndarray, float, Callable[[int], np.ndarray] | None, list[np.ndarray]]:
     n = _check_square(mats)
     timepts, dt = equally_spaced_times("timepts", timepts)
     every = positive_int("every", every)
@@ -415,7 +419,9 @@ def _time_inputs(mats: TrainMatrices, forces, timepts, q0, qdot0, every):
         if samples.shape != (timepts.size, n_inputs):
             raise InputError(f"forces has shape {samples.shape}; expected (len(timepts), n_inputs) = "
                              f"({timepts.size}, {n_inputs})")
-        sample = samples.__getitem__
+
+        def sample(k: int) -> np.ndarray:
+            return samples[k]
     initial = []
     for name, value in (("q0", q0), ("qdot0", qdot0)):
         value = np.zeros(n) if value is None else np.asarray(value, dtype=float)
@@ -472,7 +478,7 @@ def integrate(mats: TrainMatrices, forces: ArrayLike | Callable[[float], ArrayLi
     >>> round(float(traj.q[-1, 0]) * 2 * 3.53e5 / 1.0e3, 6)  # static deflection
     1.0
     """
-    n, timepts, dt, sample, (q, v) = _time_inputs(mats, forces, timepts, q0, qdot0, every)
+    n, times, dt, sample, (q, v) = _time_inputs(mats, forces, timepts, q0, qdot0, every)
     M, C, K = (_sparse(m) for m in (mats.M, mats.C, mats.K))
     B = _sparse(mats.B)
 
@@ -489,11 +495,11 @@ def integrate(mats: TrainMatrices, forces: ArrayLike | Callable[[float], ArrayLi
     mass_lu = spla.splu(M.tocsc())
     a = mass_lu.solve(load(0) - C @ v - K @ q)
 
-    kept = timepts[::every]
+    kept = times[::every]
     q_out = np.empty((kept.size, n))
     v_out = np.empty((kept.size, n))
     q_out[0], v_out[0] = q, v
-    for k in range(1, timepts.size):
+    for k in range(1, times.size):
         rhs = load(k) + M @ ((4.0 / dt**2) * q + (4.0 / dt) * v + a) + C @ ((2.0 / dt) * q + v)
         q_next, _ = lapack.dgbtrs(lu_band, lower, upper, rhs, pivots)
         v_next = (2.0 / dt) * (q_next - q) - v
@@ -604,6 +610,7 @@ def integrate_sinusoidal(A: ArrayLike, B: ArrayLike, phasors: ArrayLike, omega: 
         out = np.zeros((omega.size, n, timepts.size))
         if method == "rk4":
             P = B * phasors[None, :]  # column i: B e_i f_hat_i
+            assert dt is not None  # refused above when rk4 has none
             step_starts, sizes, lands = _step_schedule(timepts, dt, np.unique(starts))
 
             def rate(x_now, t, drive):

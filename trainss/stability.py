@@ -193,7 +193,7 @@ class EigenLoci(_EigenvalueViews):
     @property
     def stable(self) -> np.ndarray:
         """True where no eigenvalue grows (by the instability tolerance of `onsets`)."""
-        return unstable_count(self.eigenvalues) == 0
+        return np.asarray(unstable_count(self.eigenvalues)) == 0  # one count per value
 
     def plot(self, **kwargs: Any):
         """Re(s) and Im(s) versus the parameter, stable regions shaded.

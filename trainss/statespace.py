@@ -460,9 +460,14 @@ def plant_from_matrices(matrices: TrainMatrices, params: TrainParameters,
     ndof = layout.ndof
     bogie_train = isinstance(params, BogieTrainParameters)
     # heights of the signals; the paper's car has none (its coordinates do not roll)
-    h_actuator, h_spring, h_floor = ((params.actuator_height, params.secondary_height, params.floor_height)
-                                     if bogie_train else (None, None, None))
-    gravity = params.gravity if bogie_train and layout.phi is not None else 0.0
+    h_actuator: float | None = None
+    h_spring: float | None = None
+    h_floor: float | None = None
+    gravity = 0.0
+    if isinstance(params, BogieTrainParameters):
+        h_actuator, h_spring, h_floor = params.actuator_height, params.secondary_height, params.floor_height
+        if layout.phi is not None:
+            gravity = params.gravity
 
     # generalized-force matrix G (ndof x inputs) of every input group; the track's is B_K
     # (its force is B_K u + B_C u', and the rate-free states take B_C below)
@@ -482,6 +487,7 @@ def plant_from_matrices(matrices: TrainMatrices, params: TrainParameters,
             columns.append(_travelling_patterns(params, force))
             input_scale.append(np.full(2, units.force))
         else:
+            assert isinstance(params, BogieTrainParameters)  # the only trains with wheelsets (checked above)
             B_K, B_C = track_input(params)
             at = sum(c.shape[1] for c in columns)
             track = slice(at, at + B_K.shape[1])
@@ -538,12 +544,14 @@ def plant_from_matrices(matrices: TrainMatrices, params: TrainParameters,
             C_g, D_g = point @ A[ndof:], point @ B[ndof:]
             if group in ("floor", "comfort") and gravity:
                 # a body-fixed accelerometer reads the specific force: -g phi on a rolled body
+                assert layout.phi is not None  # gravity is kept for a rolling body only
                 rolled = np.zeros((point.shape[0], A.shape[0]))
                 rolled[np.arange(point.shape[0]), np.repeat(layout.phi[shown_index], 3)] = -gravity
                 C_g = C_g + rolled
             if group == "comfort":
                 floor_rows = (C_g, D_g)
-                C_g, D_g = np.zeros((point.shape[0], 0)), None
+                # placeholders, both replaced with the weighting filters' rows below
+                C_g, D_g = np.zeros((point.shape[0], 0)), np.zeros((point.shape[0], 0))
         rows_C.append(C_g)
         rows_D.append(D_g)
         output_scale += [units.angle if s in _ANGLE_STEMS else units.length for _ in shown

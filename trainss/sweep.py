@@ -615,5 +615,6 @@ def stability_map(params: TrainParameters, sweep: Mapping[str, Iterable[float]],
         ds = _dataset(params, axes, results, speeds, without, description, n_modes)
         if out is not None:
             _write_netcdf(ds, out)
+            assert store is not None  # made with out
             store.remove()
     return ds

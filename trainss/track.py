@@ -141,10 +141,10 @@ class TrackIrregularity:
             longest = real_scalar("wavelengths_m[1]", band[1], low=shortest, low_open=True, unit="m")
             object.__setattr__(self, "wavelengths_m", (shortest, longest))
         low, high = self.wavenumber_band()
-        if not low < high:
+        if not low < high:  # a table's range misses the band given
+            nodes, _ = self._table()
             raise InputError(f"wavelengths_m = {self.wavelengths_m!r} m does not overlap the table's wavelengths "
-                             f"{2 * math.pi / self.table_wavenumber_radpm[-1]:.4g}-"
-                             f"{2 * math.pi / self.table_wavenumber_radpm[0]:.4g} m")
+                             f"{2 * math.pi / nodes[-1]:.4g}-{2 * math.pi / nodes[0]:.4g} m")
 
     @classmethod
     def from_table(cls, x: Any, psd: Any, *, x_kind: str = "wavenumber", per: str = "wavenumber",
@@ -215,12 +215,19 @@ class TrackIrregularity:
         return names[self.spectrum] + band
 
     # ---- the spatial spectrum ------------------------------------------------------------------
+    def _table(self) -> tuple[tuple, tuple]:
+        """A table's (Omega, S) points."""
+        omega, psd = self.table_wavenumber_radpm, self.table_psd
+        assert omega is not None and psd is not None  # spectrum = "table": __post_init__ checked both
+        return omega, psd
+
     def _unlimited_psd(self, omega: np.ndarray) -> np.ndarray:
         """S(Omega) of the spectrum itself, without the band limits."""
         if self.spectrum == "table":
-            nodes, values = np.log(self.table_wavenumber_radpm), np.log(self.table_psd)
-            inside = (omega >= self.table_wavenumber_radpm[0]) & (omega <= self.table_wavenumber_radpm[-1])
-            safe = np.where(inside, omega, self.table_wavenumber_radpm[0])
+            table_omega, table_psd = self._table()
+            nodes, values = np.log(table_omega), np.log(table_psd)
+            inside = (omega >= table_omega[0]) & (omega <= table_omega[-1])
+            safe = np.where(inside, omega, table_omega[0])
             return np.where(inside, np.exp(np.interp(np.log(safe), nodes, values)), 0.0)
         A, c, r = GERMAN_SPECTRA[self.spectrum]
         with np.errstate(over="ignore"):  # beyond 1e77 rad/m the product overflows to inf: S is 0, its limit
@@ -268,7 +275,8 @@ class TrackIrregularity:
         (1.0, 120.0)
         """
         if self.spectrum == "table":
-            low, high = self.table_wavenumber_radpm[0], self.table_wavenumber_radpm[-1]
+            nodes, _ = self._table()
+            low, high = nodes[0], nodes[-1]
         else:
             high = 2 * math.pi / SHORTEST_WAVELENGTH_M
             total = self._cumulative(math.inf)
@@ -334,6 +342,7 @@ class TrackIrregularity:
         low, high = self.wavenumber_band()
         if wavelengths_m is not None:
             band = TrackIrregularity(self.spectrum, wavelengths_m, self.table_wavenumber_radpm, self.table_psd)
+            assert band.wavelengths_m is not None  # given, so checked into a pair
             shortest, longest = band.wavelengths_m
             low, high = max(low, 2 * math.pi / longest), min(high, 2 * math.pi / shortest)
         return max(self._cumulative(high) - self._cumulative(low), 0.0) if high > low else 0.0

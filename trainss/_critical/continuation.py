@@ -87,7 +87,7 @@ def _checked(pencil: Pencil, spectra: Spectra, found: Crossing, humps: Sequence[
         # the scan's bisection looks at the interval's middle first: a mode unstable there, below
         # the candidate, crossed and restabilised inside the interval, and the bisection takes it
         spectra.solves += 1
-        guided = unstable_count(eigensystem(spectra.model.state_matrix(float(middle)))) > 0
+        guided = bool(unstable_count(eigensystem(spectra.model.state_matrix(float(middle)))) > 0)
     if guided or count != (2 if found.kind == "flutter" else 1):
         # other modes cross in the same interval: locate the crossing there as the scan does
         lowest = located(pencil, spectra, k)
@@ -200,7 +200,7 @@ def first_onsets(models: Sequence[SpeedModel], speeds: np.ndarray, parents: Sequ
         else:
             grandparent = parents[parent]
             seeds = _predicted(results[parent], None if grandparent is None else results[grandparent])
-            seeds += [results[j].crossing for j in others if results[j].crossing is not None]
+            seeds += [c for c in (results[j].crossing for j in others) if c is not None]
             onsets_near = [results[j].U for j in (parent, *others) if math.isfinite(results[j].U)]
             humps = tuple(dict.fromkeys(m for j in (parent, *others) for m in results[j].humps))
             result = first_onset(model, speeds, seed=seeds, humps=humps, known=given,

@@ -95,7 +95,7 @@ def bisected_losses(model: SpeedModel, lo: float, hi: float, count_lo: int, coun
             out.append(Loss(kind, 0.5 * (a + b), s, abs(s.imag), shape))
         else:
             out.append(Loss(kind, 0.5 * (a + b), complex(s.real), 0.0, shape.real.astype(complex)))
-        lo, count_lo = b, unstable_count(eigs)
+        lo, count_lo = b, int(unstable_count(eigs))
         if b >= hi:
             break
     return out
@@ -125,7 +125,7 @@ def losses(model: SpeedModel, speeds: np.ndarray, *, bisect: bool = False) -> li
     speed gives a first loss of kind ``"unstable"``.
     """
     spectra = model.eigenvalues(speeds)
-    counts = unstable_count(spectra)
+    counts = np.asarray(unstable_count(spectra))  # one count per grid speed
     out: list[Loss] = []
     if counts[0] > 0:
         out.append(unstable_loss(model, float(speeds[0])))

@@ -61,7 +61,8 @@ def _predicted_shifts(params, without, short: SpeedModel, U: float) -> tuple[lis
 def _near_shifts(model: SpeedModel, U: float, shifts: list[complex]) -> tuple[np.ndarray, np.ndarray]:
     """The long train's eigenvalues (and q-shapes) near each shift, by shift-invert Arnoldi."""
     mats = model.matrices(U)
-    values, shapes = [], []
+    value_parts: list[np.ndarray] = []
+    shape_parts: list[np.ndarray] = []
     for sigma in shifts:
         # a shift on an eigenvalue of the long train itself would make P(sigma) singular
         for nudge in (0.0, 1e-7, 1e-5):
@@ -73,9 +74,9 @@ def _near_shifts(model: SpeedModel, U: float, shifts: list[complex]) -> tuple[np
         else:
             raise RuntimeError(f"shift-invert found no eigenvalues near the predicted mode {sigma!r} "
                                f"at U = {U} m/s")
-        values.append(s)
-        shapes.append(q)
-    values, shapes = np.concatenate(values), np.concatenate(shapes, axis=1)
+        value_parts.append(s)
+        shape_parts.append(q)
+    values, shapes = np.concatenate(value_parts), np.concatenate(shape_parts, axis=1)
     # the same eigenvalue found near two shifts counts once: the same value and the same shape
     # (a train's nearly double eigenvalues, as of modes symmetric and antisymmetric about its
     # middle, differ in shape)

@@ -65,7 +65,7 @@ class Spectra:
         return [self.values[int(i)] for i in indices]
 
     def count(self, index: int) -> int:
-        return unstable_count(self.at([index])[0])
+        return int(unstable_count(self.at([index])[0]))
 
     def abscissa(self, index: int) -> float:
         """Largest real part at a grid speed already solved."""

@@ -74,7 +74,8 @@ class Pencil:
 def _solve(J, rhs: np.ndarray) -> np.ndarray | None:
     """Solve a bordered Newton system; None when it is singular."""
     try:
-        out = spla.splu(J.tocsc()).solve(rhs) if sp.issparse(J) else np.linalg.solve(J, rhs)
+        # scipy-stubs narrow issparse to the empty SparseABC, not the sparse matrix it is
+        out = spla.splu(J.tocsc()).solve(rhs) if sp.issparse(J) else np.linalg.solve(J, rhs)  # type: ignore[attr-defined]
     except (np.linalg.LinAlgError, RuntimeError):
         return None
     return out if np.all(np.isfinite(out)) else None
@@ -112,7 +113,8 @@ _RESIDUAL_RTOL = 1e-13
 
 
 def norm1(P) -> float:
-    return float(abs(P).sum(axis=0).max()) if sp.issparse(P) else float(np.abs(P).sum(axis=0).max())
+    # scipy-stubs narrow issparse to the empty SparseABC, not the sparse matrix it is
+    return float(abs(P).sum(axis=0).max()) if sp.issparse(P) else float(np.abs(P).sum(axis=0).max())  # type: ignore[arg-type]
 
 
 def _at_round_off(P, r: np.ndarray, v: np.ndarray) -> bool:

@@ -127,7 +127,7 @@ class _Pieces:
             return "a value is"
         sizes = {name: float(np.max(np.abs(np.atleast_1d(value)))) for name, value in self.params.to_dict().items()
                  if name != "n_cars" and np.all(np.isfinite(np.atleast_1d(value)))}
-        largest = sorted(sizes, key=sizes.get, reverse=True)[:3]
+        largest = sorted(sizes, key=sizes.__getitem__, reverse=True)[:3]
         return ", ".join(f"{name} = {sizes[name]:g}" for name in largest) + " take the entries"
 
 
@@ -324,6 +324,7 @@ def pieces_for(params: TrainParameters, without: Iterable[str] | str, sparse: bo
     backend = _backend_for(values.values())
     if sparse and backend.symbolic:
         raise InputError("sparse=True needs numeric values, not CasADi symbols")
-    build = _bogie_pieces if isinstance(params, BogieTrainParameters) else _train_pieces
     with np.errstate(over="ignore", invalid="ignore"):  # `_Pieces.matrix` refuses what overflowed
-        return build(params, dropped, values, backend)
+        if isinstance(params, BogieTrainParameters):
+            return _bogie_pieces(params, dropped, values, backend)
+        return _train_pieces(params, dropped, values, backend)

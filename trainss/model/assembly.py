@@ -209,6 +209,7 @@ def assemble(params: TrainParameters, *, without: Iterable[str] | str = (),
 def _scaled(B: Any, row_scale: np.ndarray, col_scale: np.ndarray) -> Any:
     """diag(1/row_scale) B diag(col_scale), dense or sparse: an input matrix on dimensionless scales."""
     if sp.issparse(B):
-        B = B.tocoo()
+        # scipy-stubs narrow issparse to the empty SparseABC, not the sparse matrix it is
+        B = B.tocoo()  # type: ignore[attr-defined]
         return sp.csr_matrix((B.data * col_scale[B.col] / row_scale[B.row], (B.row, B.col)), shape=B.shape)
     return B * col_scale[None, :] / row_scale[:, None]

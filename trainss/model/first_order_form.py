@@ -100,7 +100,7 @@ def _symbolic_first_order(mats: TrainMatrices) -> tuple[Any, Any]:
     M, C, K, Bq = (m.toarray() if hasattr(m, "toarray") and not _symbolic(m) else m
                    for m in (mats.M, mats.C, mats.K, mats.B))
     if isinstance(M, (casadi.SX, casadi.MX)) and M.is_constant():  # e.g. assembled with symbolic dampers
-        M = np.array(casadi.DM(M))
+        M = np.array(casadi.evalf(M))  # (casadi.DM takes an SX but not an MX)
     if isinstance(M, (casadi.SX, casadi.MX)):
         def solve(X: Any) -> Any:
             return casadi.solve(M, X if _symbolic(X) else casadi.DM(X))

@@ -405,11 +405,12 @@ def _build_layout(params: TrainParameters) -> CoordinateLayout:
              (("y", n), ("alpha", n), ("phi", n), ("bogie_y", n_bogies), ("bogie_psi", n_bogies))}
     bounds = [0]
 
-    def add(key: str, item: int, label: str) -> None:
+    # the items come from np.arange: numpy integers
+    def add(key: str, item: int | np.integer, label: str) -> None:
         index[key][item] = len(names)
         names.append(label)
 
-    def add_bogie(i: int) -> None:
+    def add_bogie(i: int | np.integer) -> None:
         add("bogie_y", i, f"y_b[{i + 1}]")
         add("bogie_psi", i, f"psi_b[{i + 1}]")
 

@@ -168,7 +168,9 @@ class BlochBlocks:
         >>> bool(np.allclose(C[0, :, 0], bloch_blocks(params).C[:, 0]))
         True
         """
-        return _periodic(self.C_minus, self.C, self.C_plus, k, with_slope)
+        C_minus, C_plus = self.C_minus, self.C_plus
+        assert C_minus is not None and C_plus is not None  # __post_init__ fills them in
+        return _periodic(C_minus, self.C, C_plus, k, with_slope)
 
     def stiffness(self, k: ArrayLike, *, with_slope: bool = False):
         """K(k) = K_0 + K_- e^{ik} + K_+ e^{-ik}, shape (n_k, d, d).

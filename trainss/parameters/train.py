@@ -161,7 +161,7 @@ class UnknownParameterError(InputTypeError):
     """
 
 
-def _refuse_unknown(cls: type, names) -> None:
+def _refuse_unknown(cls: type[TrainParameters], names) -> None:
     unknown = set(names) - set(cls.field_names())
     if unknown:
         raise UnknownParameterError(f"unknown parameter(s) {sorted(unknown)}; valid fields: "
@@ -288,11 +288,12 @@ class TrainParameters:
                             f"{count} values (one per {what})")
                     for i, v in enumerate(values):
                         _check_number(name, v, f"{name}[{i}]")
+                    stored: float | tuple[float, ...] = values
                     if len(set(values)) == 1 and count > 0:
-                        values = values[0]
+                        stored = values[0]
                     elif count == 0:
-                        values = 0.0
-                    object.__setattr__(self, name, values)
+                        stored = 0.0
+                    object.__setattr__(self, name, stored)
                     continue
             number = _as_float(name, value)
             _check_number(name, number)

@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 import scipy.optimize
+from numpy.typing import ArrayLike
 
 from .._arguments import check_instance, check_params
 from .._checks import car_index, force_speeds, one_of, real_points, time_grid
@@ -415,16 +416,18 @@ def resonance_sweep(params: TrainParameters, force: TravellingForce, speeds: Any
     car = car_index("car", car, params.n_cars)
     one_of("method", method, SIMULATION_METHODS)
     force = force.resolve(params)
+    wavelength = force.wavelength
+    assert wavelength is not None  # resolve sets wavelength, speed and frequency
     lo, hi = float(speeds.min()), float(speeds.max())
     # the free-wave prediction exists for a periodic train only
-    resonant = (resonance_speeds(params, [force.wavelength], without=without).within(lo, hi)
+    resonant = (resonance_speeds(params, [wavelength], without=without).within(lo, hi)
                 if params.is_uniform else np.zeros(0))
     mats = assemble(params, without=without, sparse=True)
     phasors = generalized_forces(params, force)
     index = int(coordinate_layout(params).y[car - 1])
 
-    def amplitude(v: np.ndarray) -> np.ndarray:
-        return np.abs(resonant_response(mats, force_omega(v, force.wavelength), phasors)[:, index])
+    def amplitude(v: ArrayLike) -> np.ndarray:
+        return np.abs(resonant_response(mats, force_omega(v, wavelength), phasors)[:, index])
 
     grid = np.unique(np.concatenate([speeds, _peak_clusters(resonant, lo, hi)])) if refine else speeds
     amp = amplitude(grid)
@@ -456,12 +459,12 @@ def resonance_sweep(params: TrainParameters, force: TravellingForce, speeds: Any
         timepts = time_grid("timepts", timepts, equally_spaced=method == "exact")
         A, B = first_order(mats)
         dt = paper_time_step(params) if method == "rk4" else None
-        check_window(float(force_omega(speeds, force.wavelength).max()), timepts, dt)
-        states = integrate_sinusoidal(A, B, phasors, 2 * np.pi * speeds / force.wavelength, timepts,
+        check_window(float(force_omega(speeds, wavelength).max()), timepts, dt)
+        states = integrate_sinusoidal(A, B, phasors, 2 * np.pi * speeds / wavelength, timepts,
                                       method=method, dt=dt)
         transient_speeds = speeds
         transient_max = np.abs(states[:, index, :]).max(axis=1)
-    return ResonanceSweep(car=car, wavelength=force.wavelength, speeds=grid, amplitude=amp,
+    return ResonanceSweep(car=car, wavelength=wavelength, speeds=grid, amplitude=amp,
                           peak_speeds=peak_v, peak_amplitudes=peak_a, resonance_speeds=resonant,
                           transient_speeds=transient_speeds, transient_maximum=transient_max,
                           clearance_m=tunnel_clearance(params))

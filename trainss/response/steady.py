@@ -474,10 +474,12 @@ def steady_state(params: TrainParameters, force: TravellingForce, speeds: Any = 
     check_params(params)
     check_instance("force", force, TravellingForce, "give a trainss.TravellingForce(wavelength=...)")
     force = force.resolve(params)
+    wavelength = force.wavelength
+    assert wavelength is not None  # resolve sets wavelength, speed and frequency
     speeds = np.array([force.speed]) if speeds is None else force_speeds("speeds", speeds)
-    omega = force_omega(speeds, force.wavelength)
+    omega = force_omega(speeds, wavelength)
     mats = assemble(params, without=without, sparse=True)
     q_hat = resonant_response(mats, omega, generalized_forces(params, force))
-    return SteadyState(speeds=speeds, omega=omega, wavelength=force.wavelength, q_hat=q_hat,
+    return SteadyState(speeds=speeds, omega=omega, wavelength=wavelength, q_hat=q_hat,
                        car_length=params.per_car("car_length"), car_centres=params.car_centres(),
                        clearance_m=tunnel_clearance(params), layout=mats.layout)

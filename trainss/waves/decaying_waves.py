@@ -151,10 +151,12 @@ def wavenumbers(params: TrainParameters, omega: ArrayLike, *, without: Iterable[
     omega = real_points("omega", omega, unit="rad/s")
     car_length = uniform_car_length(params)
     blocks = bloch_blocks(params, without=without)
-    body = np.array([coordinate_family(name) in BODY_COORDINATES for name in blocks.coordinates])
+    coordinates = blocks.coordinates
+    assert coordinates is not None  # BlochBlocks.__post_init__ fills it in
+    body = np.array([coordinate_family(name) in BODY_COORDINATES for name in coordinates])
     # balance: unknowns (lengths, l* angles) and rows (forces, moments / l*), coefficients of order one
     half = 0.5 * car_length
-    T = np.diag(np.where([coordinate_family(name).startswith("y") for name in blocks.coordinates], 1.0, 1.0 / half))
+    T = np.diag(np.where([coordinate_family(name).startswith("y") for name in coordinates], 1.0, 1.0 / half))
     size = np.abs(T @ blocks.K_0 @ T).max()
     scale = 1.0 / size if size > 0 else 1.0  # (no spring at all holds a free train)
     M, C, C_minus, C_plus, K_0, K_minus, K_plus = (

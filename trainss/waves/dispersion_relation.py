@@ -64,6 +64,7 @@ def uniform_car_length(params: TrainParameters) -> float:
     if not params.is_uniform:
         raise InputError("the infinite train needs identical cars and joints; "
                          "per-car or per-joint tuples were given")
+    assert not isinstance(params.car_length, tuple)  # is_uniform: no per-car tuple is left
     return float(params.car_length)
 
 
@@ -137,6 +138,8 @@ class Dispersion:
         (the fluid's added mass, which couples a bogie car's y and phi, splits
         its part between them).
         """
+        if self.mass is None:  # a Dispersion built by hand, without the cell's mass block
+            raise InputError("energy_fraction needs the cell's mass block M: give Dispersion(..., mass=M)")
         return energy_shares(self.shapes, self.mass)
 
     @property
@@ -252,8 +255,10 @@ def branch_labels(blocks: BlochBlocks, roots: Roots, index: np.ndarray, at_first
     pairs = pair_modes(gather(roots.omega, index), shares, at_first=at_first).reshape(-1, 2)  # by frequency
     character = (shares[0] if at_first else shares.mean(0))[pairs[:, 0]]  # (modes, d), forward branches
     kinds = list(dict.fromkeys(COORDINATE_KINDS.values()))
+    coordinates = blocks.coordinates
+    assert coordinates is not None  # BlochBlocks.__post_init__ fills it in
     share = np.stack([character[:, [COORDINATE_KINDS[coordinate_family(name)] == kind
-                                    for name in blocks.coordinates]].sum(-1)
+                                    for name in coordinates]].sum(-1)
                       for kind in kinds], -1)
     kind = np.argmax(share, axis=-1)
     by_kind = np.argsort(kind, kind="stable")
@@ -281,6 +286,7 @@ def _dispersion_from_blocks(blocks: BlochBlocks, k: np.ndarray, car_length: floa
         roots = Roots(roots.omega[rows], roots.shapes[rows], roots.domega_dk[rows])
     roots = reorder(roots, index)
     slope = _multiple_root_slopes(blocks, k, roots.omega, roots.domega_dk, general)
+    assert blocks.coordinates is not None  # BlochBlocks.__post_init__ fills it in
     return Dispersion(k=k, omega=roots.omega, group_velocity=car_length * slope.real,
                       shapes=roots.shapes, car_length=car_length, mode=mode, kind=kind,
                       coordinates=blocks.coordinates, mass=blocks.M)
