@@ -410,11 +410,8 @@ def function_imports(module: str, source: str) -> list[tuple[str, int]]:
             if scope != "<module>"]
 
 
-FUNCTION_IMPORTS_ELSEWHERE = {  # to module level, once nothing needs to reach around a circle
-    ("buffeting", "BuffetingForce.from_car_forces"): "field's fit to measured car forces needs forces, which imports "
-                                                     "field: the fit belongs in forces or a module above both",
-    ("buffeting", "BuffetingForce._fitted_kappa"): "the same fit's Corcos kappa",
-}
+# (room, function) -> why it imports a trainss module; none is left (buffeting.forces now stands below field)
+FUNCTION_IMPORTS_ELSEWHERE: dict[tuple[str, str], str] = {}
 
 
 def test_no_trainss_module_is_imported_inside_a_function():

@@ -24,6 +24,7 @@ from .._limits import MAX_PHASE
 from ..errors import InputError, InputTypeError
 from ..forcing import DEFAULT_SPEED_RATIO, DEFAULT_STROUHAL
 from ..parameters import LARGEST_MAGNITUDE, TrainParameters
+from .forces import corcos_csd, force_csd
 
 __all__ = ["BuffetingForce", "COHERENCES", "default_positions"]
 
@@ -182,12 +183,12 @@ class BuffetingForce:
     strouhal: float = DEFAULT_STROUHAL
     log_width: float = DEFAULT_LOG_WIDTH
     C_E: float = 0.06
-    table_f_hz: tuple | None = None
-    table_psd: tuple | None = None
+    table_f_hz: tuple[float, ...] | None = None
+    table_psd: tuple[float, ...] | tuple[tuple[float, ...], ...] | None = None
     table_speed_mps: float | None = None
     coherence: str = "frozen"
     kappa: float | None = None
-    intensity: tuple | None = None
+    intensity: tuple[float, ...] | None = None
     wake_C_W: float = 0.0
     wake_strouhal: float = WAKE_STROUHAL
     wake_height_m: float | None = None
@@ -290,8 +291,6 @@ class BuffetingForce:
         >>> np.round(BuffetingForce.from_car_forces(p, f, car_psd).table_psd, 6).tolist()[0][:3]
         [30.0, 30.0, 30.0]
         """
-        from .forces import force_csd
-
         check_params(params)
         taken = {"table_f_hz", "table_psd", "table_speed_mps"} & set(fields)
         if taken:
@@ -306,7 +305,8 @@ class BuffetingForce:
             if np.any(gamma > 1):
                 raise InputError("neighbour_coherence holds a value above 1; allowed range [0, 1] (squared coherence)")
             fields = dict(fields, coherence="corcos", kappa=cls._fitted_kappa(params, f, measured, gamma, fields))
-        unit = cls(table_f_hz=f, table_psd=np.ones(f.size), **fields)
+        grid = tuple(f.tolist())
+        unit = cls(table_f_hz=grid, table_psd=(1.0,) * f.size, **fields)
         kernel = np.diagonal(force_csd(params, unit, f), axis1=1, axis2=2)[:, 0::2].real.T       # K_jj, (N, n_f)
         full = (params.per_car("car_length")[:, None]) ** 2
         usable = kernel >= 1e-3 * full
@@ -315,15 +315,14 @@ class BuffetingForce:
             raise InputError(f"car {j + 1}'s side force carries the field at fewer than 2 of the frequencies (the car "
                              "holds whole wavelengths V_E / f at the others); measure more frequencies")
         rows = [np.interp(f, f[ok], g[ok] / k[ok]) for g, k, ok in zip(measured, kernel, usable)]
-        return cls(table_f_hz=f, table_psd=np.array(rows), table_speed_mps=float(params.U), **fields)
+        return cls(table_f_hz=grid, table_psd=tuple(tuple(row.tolist()) for row in rows),
+                   table_speed_mps=float(params.U), **fields)
 
     @staticmethod
     def _fitted_kappa(params: TrainParameters, f: np.ndarray, measured: np.ndarray, gamma: np.ndarray,
                       fields: dict) -> float:
         """Corcos kappa whose neighbour coherence of car side forces fits the measured one best."""
         import scipy.optimize
-
-        from .forces import corcos_csd
 
         probe = BuffetingForce(**{k: v for k, v in fields.items() if k in ("speed_ratio",)})
         speed = probe.convection_speed(params)
@@ -349,7 +348,7 @@ class BuffetingForce:
     @property
     def is_per_car(self) -> bool:
         """True when the table holds one spectrum per car."""
-        return self.is_tabulated and isinstance(self.table_psd[0], tuple)
+        return self.table_psd is not None and isinstance(self.table_psd[0], tuple)  # a table has both
 
     @property
     def has_wake(self) -> bool:
@@ -411,7 +410,7 @@ class BuffetingForce:
         if self.intensity is not None and len(self.intensity) != n:
             raise InputError(f"intensity has {len(self.intensity)} factor(s); the train has n_cars = {n}: give one "
                              "per car")
-        if self.is_per_car and len(self.table_psd) != n:
+        if self.table_psd is not None and self.is_per_car and len(self.table_psd) != n:
             raise InputError(f"table_psd has {len(self.table_psd)} rows (one spectrum per car); the train has "
                              f"n_cars = {n}")
         if self.has_wake:
@@ -421,7 +420,7 @@ class BuffetingForce:
             raise InputError(f"the field's convection speed V_E = speed_ratio U = {V_E:.3g} m/s {at} is out of range, "
                              f"allowed range [{1 / big:g}, {big:g}] m/s; speed_ratio = {self.speed_ratio!r}, allowed "
                              f"range [{1 / big / U:.3g}, {big / U:.3g}] {at}")
-        if self.is_tabulated:
+        if self.table_f_hz is not None:
             scale = self._similarity(U)
             low, high = self.table_f_hz[0] * scale, self.table_f_hz[-1] * scale
             if not (1 / big <= low and high <= big):
@@ -596,7 +595,7 @@ class BuffetingForce:
         >>> round(BuffetingForce(strouhal=0.2).centre_frequency(preset("sakuma2008-table2")), 3)
         5.78
         """
-        if self.is_tabulated:
+        if self.table_f_hz is not None:
             return float(self.table_f_hz[int(np.argmax(self._table().mean(axis=0)))]) * self.similarity_scale(params)
         return self.strouhal * self.check(params) / (2 * params.radius)
 
@@ -647,7 +646,7 @@ class BuffetingForce:
         >>> [round(f, 3) for f in BuffetingForce().band_hz(preset("sakuma2008-table2"))]
         [0.391, 21.353]
         """
-        if self.is_tabulated:
+        if self.table_f_hz is not None:
             scale = self.similarity_scale(params)
             lo, hi = self.table_f_hz[0] * scale, self.table_f_hz[-1] * scale
         else:
@@ -722,6 +721,7 @@ class BuffetingForce:
 
     def _car_tables(self, params: TrainParameters, f: np.ndarray) -> np.ndarray:
         """The table's rows at the train's speed, interpolated at f: (n_rows, *f.shape)."""
+        assert self.table_f_hz is not None  # only a table has rows
         scale = self.similarity_scale(params)
         return scale**3 * np.array([np.interp(f / scale, self.table_f_hz, row, left=0.0, right=0.0)
                                     for row in self._table()])
@@ -891,6 +891,6 @@ class BuffetingForce:
         0.1152
         """
         f = np.asarray(f_hz, dtype=float)
-        if self.coherence == "frozen" or math.isinf(self.kappa):
+        if self.kappa is None or math.isinf(self.kappa):  # the frozen field has no kappa, a Corcos one has
             return np.zeros_like(f)
         return 2 * math.pi * f / (self.kappa * self.convection_speed(params))

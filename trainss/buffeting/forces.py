@@ -6,21 +6,50 @@ phasors of Part 2 Eqs. 17 and 19 (`trainss.forcing.force_amplitudes`), scaled
 per car by the field's intensity; for the Corcos coherence the double integrals
 over each pair of cars are in closed form. A wake load adds an independent
 force on the tail car. `force_csd` gives their cross-spectral matrix.
+
+This module stands below `trainss.buffeting.field` (whose `BuffetingForce.from_car_forces` fits a
+field with `force_csd` and `corcos_csd`): it reads a field through `CarField`, the part of
+`BuffetingForce` it needs, and imports nothing of ``field``.
 """
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._arguments import check_params
 from .._checks import real_points
 from ..forcing import force_amplitudes
 from ..parameters import TrainParameters
-from .field import BuffetingForce
 
 __all__ = ["force_csd"]
+
+
+class CarField(Protocol):
+    """What the generalized forces read of a buffeting field: `trainss.buffeting.BuffetingForce` is one.
+
+    Package-internal (the type of ``force`` here, so that this module needs no import of ``field``).
+    """
+
+    @property
+    def coherence(self) -> str: ...
+
+    @property
+    def has_wake(self) -> bool: ...
+
+    def convection_speed(self, params: TrainParameters) -> float: ...
+
+    def psd(self, params: TrainParameters, f_hz: Any) -> np.ndarray: ...
+
+    def car_factors(self, params: TrainParameters, f_hz: Any) -> np.ndarray: ...
+
+    def decay_rate(self, params: TrainParameters, f_hz: Any) -> np.ndarray: ...
+
+    def wake_psd(self, params: TrainParameters, f_hz: Any) -> np.ndarray: ...
+
+    def wake_arm(self, params: TrainParameters) -> float: ...
 
 
 def unit_phasors(params: TrainParameters, f_hz: np.ndarray, speed: float) -> np.ndarray:
@@ -46,21 +75,21 @@ def unit_phasors(params: TrainParameters, f_hz: np.ndarray, speed: float) -> np.
     return phasors * np.exp(-1j * np.outer(k, params.car_centres()))[..., None]
 
 
-def car_phasors(params: TrainParameters, force: BuffetingForce, f_hz: np.ndarray) -> np.ndarray:
+def car_phasors(params: TrainParameters, force: CarField, f_hz: np.ndarray) -> np.ndarray:
     """`unit_phasors` scaled by the field's amplitude on each car, a_j (`BuffetingForce.car_factors`):
     (n_f, N, 2), so that the frozen field's CSD is S(f) P P^H (package-internal)."""
     return (unit_phasors(params, f_hz, force.convection_speed(params))
             * force.car_factors(params, f_hz)[:, :, None])
 
 
-def wake_vector(params: TrainParameters, force: BuffetingForce) -> np.ndarray:
+def wake_vector(params: TrainParameters, force: CarField) -> np.ndarray:
     """Generalized forces (N, 2) of a unit wake force: Fy_N = 1, Mz_N = zeta_W (package-internal)."""
     vector = np.zeros((params.n_cars, 2))
     vector[-1] = (1.0, force.wake_arm(params))
     return vector
 
 
-def field_csd(params: TrainParameters, force: BuffetingForce, f: np.ndarray) -> np.ndarray:
+def field_csd(params: TrainParameters, force: CarField, f: np.ndarray) -> np.ndarray:
     """S_ff (n_f, 2N, 2N) for checked frequencies f (package-internal: `force_csd` and the spectra)."""
     spectrum = force.psd(params, f)[:, None, None]
     if force.coherence == "frozen":
@@ -76,12 +105,12 @@ def field_csd(params: TrainParameters, force: BuffetingForce, f: np.ndarray) -> 
     return csd
 
 
-def _exp_moments(c: np.ndarray, length: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _exp_moments(c: ArrayLike, length: ArrayLike) -> list[np.ndarray]:
     """int_0^L u^p e^{-c u} du for p = 0..3, Re c >= 0 (series for |c| L < 1, recurrence above)."""
     c, length = np.broadcast_arrays(np.asarray(c, dtype=complex), np.asarray(length, dtype=float))
     x = c * length
     small = np.abs(x) < 1.0
-    moments = []
+    moments: list[np.ndarray] = []
     # series: sum_n (-x)^n / n! / (n + p + 1) times L^(p+1)
     terms = np.ones_like(x)
     series = [np.zeros_like(x) for _ in range(4)]
@@ -144,7 +173,7 @@ def corcos_csd(params: TrainParameters, f_hz: np.ndarray, speed: float, decay: n
     return csd
 
 
-def force_csd(params: TrainParameters, force: BuffetingForce, f_hz: Any) -> np.ndarray:
+def force_csd(params: TrainParameters, force: CarField, f_hz: Any) -> np.ndarray:
     """Cross-spectral matrix of the generalized forces, (n_f, 2N, 2N).
 
     Entry (r, c) is the one-sided CSD of inputs r and c of f =

@@ -83,7 +83,8 @@ def dynamic_blocks(parts, omega: np.ndarray) -> tuple[np.ndarray, np.ndarray, np
     blocks of K, M and C; views of arrays laid out (rows, 2, 2, n_f), the solver's own layout.
 
     Package-internal (the spectra and the comfort quadrature use it)."""
-    return tuple(np.moveaxis(_dynamic_rows(k, m, c, omega), -1, 0) for k, m, c in zip(*parts))
+    lower, diagonal, upper = (np.moveaxis(_dynamic_rows(k, m, c, omega), -1, 0) for k, m, c in zip(*parts))
+    return lower, diagonal, upper
 
 
 def _dynamic_rows(k: np.ndarray, m: np.ndarray, c: np.ndarray, omega: np.ndarray) -> np.ndarray:
@@ -160,7 +161,8 @@ def _frozen_moments(spectrum: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np
 
 def _sum_moments(*moments: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     """The moments of independent loads add."""
-    return tuple(sum(parts) for parts in zip(*moments))
+    same, nxt = [m[0] for m in moments], [m[1] for m in moments]
+    return sum(same[1:], start=same[0]), sum(nxt[1:], start=nxt[0])
 
 
 @one_blas_thread      # (2N x 2N) products at every frequency: BLAS threads only spin (trainss._threads)
@@ -240,7 +242,8 @@ def _completed_spectra(speeds: list[_Speed], force: BuffetingForce, zeta: np.nda
                 start += count
         else:
             for s, cut in chunk:
-                s.pieces.append(_spectra(s.params, *_corcos_moments(s.params, s.parts, force, s.f[cut]), zeta))
+                same, nxt = _corcos_moments(s.params, s.parts, force, s.f[cut])
+                s.pieces.append(_spectra(s.params, same, nxt, zeta))
         for s, cut in chunk:
             if cut.stop == s.f.size:
                 yield s
@@ -289,10 +292,11 @@ def _check_sperling_lines(params: TrainParameters, force: BuffetingForce, resolu
     if lines <= SPERLING_MAX_LINES:
         return
     top = SPERLING_MAX_LINES * resolution
-    if force.has_wake and hi > (force.table_f_hz[-1] * force.similarity_scale(params) if force.is_tabulated else
+    if force.has_wake and hi > (force.table_f_hz[-1] * force.similarity_scale(params)
+                                if force.table_f_hz is not None else
                                 force.centre_frequency(params) * math.exp(LOGNORMAL_SPAN * force.log_width)):
         source = f"the wake load's band (wake_log_width = {force.wake_log_width!r})"
-    elif force.is_tabulated:
+    elif force.table_f_hz is not None:
         source = f"the table (table_f_hz[-1] = {force.table_f_hz[-1]!r} Hz)"
     else:
         widest = max(math.log(top / force.centre_frequency(params)) / LOGNORMAL_SPAN, 0.0)
@@ -515,6 +519,7 @@ class BuffetingResponse:
         (['centre', 'front', 'rear'], 1)
         """
         cars = []
+        a_yp95, n_mv = self.a_yp95_mps2, self.n_mv_lateral
         worst = self.worst_position()
         for j in range(self.n_cars):
             entry = {"car": j + 1, "y_rms_m": self.y_rms_m[:, j].tolist(),
@@ -528,11 +533,11 @@ class BuffetingResponse:
                                         for p, name in enumerate(self.positions)}}
             entry["wz_class"] = list(sperling_comfort_class(np.max(self.wz[:, j, :], axis=1)))
             entry["worst_position"] = [self.positions[p] for p in worst[:, j]]
-            if self.a_yp95_mps2 is not None:
-                entry["a_yp95"] = {name: self.a_yp95_mps2[:, j, p].tolist() for p, name in enumerate(self.positions)}
-                entry["n_mv_lateral"] = {name: self.n_mv_lateral[:, j, p].tolist()
+            if a_yp95 is not None and n_mv is not None:      # n_mv_lateral is 6 a_yp95: both or neither
+                entry["a_yp95"] = {name: a_yp95[:, j, p].tolist() for p, name in enumerate(self.positions)}
+                entry["n_mv_lateral"] = {name: n_mv[:, j, p].tolist()
                                          for p, name in enumerate(self.positions)}
-                entry["n_mv_class"] = {name: list(en12299_comfort_class(self.n_mv_lateral[:, j, p]))
+                entry["n_mv_class"] = {name: list(en12299_comfort_class(n_mv[:, j, p]))
                                        for p, name in enumerate(self.positions)}
             if self.mode_share is not None:
                 entry["mode_share_worst"] = [_finite(self.mode_share[i, :, j, worst[i, j]])
@@ -555,14 +560,16 @@ class BuffetingResponse:
 
     def _speed_modes(self, i: int) -> list[dict]:
         """The modes of speed i: frequency, damping ratio and share of the summed weighted variance."""
+        mode_f, mode_d, mode_s = self.mode_f_hz, self.mode_damping_ratio, self.mode_share
+        assert mode_f is not None and mode_d is not None and mode_s is not None  # the modes are kept together
         weights = self.a_wd_rms_mps2[i] ** 2                                  # each point's weighted variance
         total = float(np.nansum(weights))
         out = []
-        for m in range(self.mode_f_hz.shape[1]):
-            if not np.isfinite(self.mode_f_hz[i, m]):
+        for m in range(mode_f.shape[1]):
+            if not np.isfinite(mode_f[i, m]):
                 continue
-            share = float(np.nansum(self.mode_share[i, m] * weights) / total) if total > 0 else None
-            out.append({"f_hz": float(self.mode_f_hz[i, m]), "damping_ratio": float(self.mode_damping_ratio[i, m]),
+            share = float(np.nansum(mode_s[i, m] * weights) / total) if total > 0 else None
+            out.append({"f_hz": float(mode_f[i, m]), "damping_ratio": float(mode_d[i, m]),
                         "share": share})
         return out
 
