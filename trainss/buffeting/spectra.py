@@ -78,13 +78,12 @@ def _progress(total: int):
 
     return tqdm(total=total, unit="speed", desc="buffeting", delay=_PROGRESS_DELAY_S, leave=False, disable=None)
 
-def dynamic_blocks(parts, omega: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def dynamic_blocks(parts, omega: np.ndarray) -> tuple[np.ndarray, ...]:
     """Blocks (n_f, rows, 2, 2) of K - omega^2 M + i omega C from the (lower, diagonal, upper)
     blocks of K, M and C; views of arrays laid out (rows, 2, 2, n_f), the solver's own layout.
 
     Package-internal (the spectra and the comfort quadrature use it)."""
-    lower, diagonal, upper = (np.moveaxis(_dynamic_rows(k, m, c, omega), -1, 0) for k, m, c in zip(*parts))
-    return lower, diagonal, upper
+    return tuple(np.moveaxis(_dynamic_rows(k, m, c, omega), -1, 0) for k, m, c in zip(*parts))
 
 
 def _dynamic_rows(k: np.ndarray, m: np.ndarray, c: np.ndarray, omega: np.ndarray) -> np.ndarray:
@@ -159,10 +158,9 @@ def _frozen_moments(spectrum: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np
     return s * q[..., :, None] * np.conj(q[..., None, :]), s * q[:, :-1, :, None] * np.conj(q[:, 1:, None, :])
 
 
-def _sum_moments(*moments: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+def _sum_moments(a: tuple[np.ndarray, np.ndarray], b: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     """The moments of independent loads add."""
-    same, nxt = [m[0] for m in moments], [m[1] for m in moments]
-    return sum(same[1:], start=same[0]), sum(nxt[1:], start=nxt[0])
+    return a[0] + b[0], a[1] + b[1]
 
 
 @one_blas_thread      # (2N x 2N) products at every frequency: BLAS threads only spin (trainss._threads)
@@ -519,7 +517,6 @@ class BuffetingResponse:
         (['centre', 'front', 'rear'], 1)
         """
         cars = []
-        a_yp95, n_mv = self.a_yp95_mps2, self.n_mv_lateral
         worst = self.worst_position()
         for j in range(self.n_cars):
             entry = {"car": j + 1, "y_rms_m": self.y_rms_m[:, j].tolist(),
@@ -533,8 +530,8 @@ class BuffetingResponse:
                                         for p, name in enumerate(self.positions)}}
             entry["wz_class"] = list(sperling_comfort_class(np.max(self.wz[:, j, :], axis=1)))
             entry["worst_position"] = [self.positions[p] for p in worst[:, j]]
-            if a_yp95 is not None and n_mv is not None:      # n_mv_lateral is 6 a_yp95: both or neither
-                entry["a_yp95"] = {name: a_yp95[:, j, p].tolist() for p, name in enumerate(self.positions)}
+            if self.a_yp95_mps2 is not None and (n_mv := self.n_mv_lateral) is not None:   # 6 a_yp95
+                entry["a_yp95"] = {name: self.a_yp95_mps2[:, j, p].tolist() for p, name in enumerate(self.positions)}
                 entry["n_mv_lateral"] = {name: n_mv[:, j, p].tolist()
                                          for p, name in enumerate(self.positions)}
                 entry["n_mv_class"] = {name: list(en12299_comfort_class(n_mv[:, j, p]))

@@ -152,6 +152,8 @@ def _run(args: argparse.Namespace) -> int:
                                                                       for j in range(result.n_cars))
     print(header + f" {'N_MV lat':>8s} {'EN 12299':<18s} {'max Wz':>7s} Sperling")
     flagged = {float(U) for U, w in ((U, speed_warning(U)) for U in result.speeds_mps) if w}
+    n_mv_lateral = result.n_mv_lateral
+    assert n_mv_lateral is not None  # EN 12299's statistics are computed by default (en12299=True)
     for i, speed in enumerate(result.speeds_mps):
         mark = "*" if float(speed) in flagged else " "
         if not result.stable[i]:
@@ -165,7 +167,7 @@ def _run(args: argparse.Namespace) -> int:
         worst = result.worst_position()[i]
         cells = " ".join(f"{result.a_wd_rms_mps2[i, j, p]:7.4f} {result.positions[p]:<5.5s}"
                          for j, p in enumerate(worst))
-        n_mv = float(np.max(result.n_mv_lateral[i]))
+        n_mv = float(np.max(n_mv_lateral[i]))
         wz = float(np.max(result.wz[i]))
         print(f"{speed * scale:9.2f}{mark}{result.f_E_hz[i]:8.4f} {cells} {n_mv:8.2f} "
               f"{en12299_comfort_class(n_mv):<18s} {wz:7.3f} {sperling_comfort_class(wz)}")

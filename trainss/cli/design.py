@@ -100,6 +100,7 @@ def _run(args: argparse.Namespace) -> int:
     speeds = parse_range(args.speeds, "--speeds") if args.speeds else None
     notes = []
     peak_speed = None
+    force: TravellingForce | BuffetingForce
     if args.objective == "comfort":
         if args.wavelength is not None:
             raise UsageError("--wavelength is for the travelling sinusoid; --objective comfort uses the "
@@ -132,8 +133,8 @@ def _run(args: argparse.Namespace) -> int:
     comfort = args.objective == "comfort"
     unit = "m/s^2" if comfort else "m"
     what = "train speeds" if comfort else "force speeds"
-    described = ("random buffeting" + (f" and the {args.track} track" if args.track else "")) if comfort \
-        else f"lambda_E = {force.wavelength:g} m"
+    described = f"lambda_E = {force.wavelength:g} m" if isinstance(force, TravellingForce) \
+        else "random buffeting" + (f" and the {args.track} track" if args.track else "")
     print(f"{what} {design.band_mps[0]:.2f} .. {design.band_mps[1]:.2f} m/s, {described}; "
           f"IPOPT: {design.status}")
     for note in notes:

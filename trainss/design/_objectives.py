@@ -14,18 +14,22 @@
   nodes of `trainss.ride_response`'s grid under independent sources (the
   buffeting field, the track).
 
-Each takes a `DamperProblem` and returns a dict that `with_functions` adds to
-the problem's read-only ``functions``.
+Each takes a `DamperProblem` and returns a dict that
+`trainss.design.problem.with_functions` adds to the problem's read-only
+``functions``. The problem is built from these functions (``problem`` imports
+this module), so they read it through `DesignProblem`, the part of
+`DamperProblem` they need, and this module imports nothing of ``problem``.
 """
 
 from __future__ import annotations
 
-import dataclasses
+import functools
 import math
+import operator
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import numpy as np
 import scipy.integrate
@@ -33,21 +37,85 @@ import scipy.integrate
 from ..buffeting import BuffetingForce, comfort_quadrature
 from ..comfort import weighting_gain
 from ..errors import InputError
-from ..forcing import generalized_forces
+from ..forcing import TravellingForce, generalized_forces
 from ..model import TrainMatrices, assemble, coordinate_layout, first_order, force_input, track_input
 from ..parameters import BogieTrainParameters, TrainParameters
 from ..ride import BuffetingSource, ride_response
 from ..track import TrackIrregularity
 from ._real_form import LINEAR_SOLVER, numpy_amplitudes, real_form, squared_amplitudes
 
-if TYPE_CHECKING:  # the problem is built from these functions (problem.py imports this module)
-    from .problem import DamperProblem
+
+class DesignBlock(Protocol):
+    """One design variable's slice of the decision vector (`trainss.design.problem`'s blocks)."""
+
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def start(self) -> int: ...
+
+    @property
+    def count(self) -> int: ...
+
+    @property
+    def stop(self) -> int: ...
+
+    @property
+    def scale(self) -> np.ndarray: ...
+
+
+class DesignProblem(Protocol):
+    """What the objective functions read of a damper problem: `trainss.design.problem.DamperProblem` is one.
+
+    Package-internal: the problem is built from these functions, so they name it by its shape.
+    """
+
+    @property
+    def params(self) -> TrainParameters: ...
+
+    @property
+    def force(self) -> TravellingForce | BuffetingForce: ...
+
+    @property
+    def speeds_mps(self) -> np.ndarray: ...
+
+    @property
+    def yaw_weight(self) -> float: ...
+
+    @property
+    def h2_inputs(self) -> tuple[str, ...]: ...
+
+    @property
+    def h2_outputs(self) -> tuple[str, ...]: ...
+
+    @property
+    def track(self) -> TrackIrregularity | None: ...
+
+    @property
+    def blocks(self) -> Sequence[DesignBlock]: ...
+
+    @property
+    def functions(self) -> Mapping[str, Any]: ...
+
+    @property
+    def size(self) -> int: ...
+
+    @property
+    def omega(self) -> np.ndarray: ...
+
+    @property
+    def comfort_cars(self) -> np.ndarray: ...
+
+    def baseline_values(self) -> dict[str, Any]: ...
+
+    def to_vector(self, values: Mapping[str, Any]) -> np.ndarray: ...
+
 
 COMFORT_GRID_DENSITY = 0.5
 """Frequency-grid density of the comfort quadrature at the baseline's modes (1.0 once refined)."""
 
 
-def casadi_damping(params: TrainParameters, blocks: Sequence[Any]):
+def casadi_damping(params: TrainParameters, blocks: Sequence[DesignBlock]):
     """C(x) as a CasADi function of the scaled decision vector, the numeric M, K and dC/dx.
 
     ``blocks`` are the problem's (`DamperProblem.blocks`); dC (ndof, ndof, size)
@@ -67,18 +135,19 @@ def casadi_damping(params: TrainParameters, blocks: Sequence[Any]):
     return C_fun, np.asarray(ca.DM(mats.M)), np.asarray(ca.DM(mats.K)), dC
 
 
-def peak_functions(problem: DamperProblem, C_fun: Any, M: np.ndarray, K: np.ndarray) -> dict:
+def peak_functions(problem: DesignProblem, C_fun: Any, M: np.ndarray, K: np.ndarray) -> dict:
     """``amp2``: the squared car amplitudes at every force speed (over ``amp_ref``^2), and the phasors.
 
     The ``phasors`` are the generalized forces on the coordinates (n_speeds, ndof).
     """
     import casadi as ca
 
-    params = problem.params
+    params, force = problem.params, problem.force
+    assert isinstance(force, TravellingForce)  # the peak and H2 objectives' force (damper_problem checks it)
     layout = coordinate_layout(params)
-    forces = generalized_forces(params, problem.force, speeds=problem.speeds_mps)
+    forces = generalized_forces(params, force, speeds=problem.speeds_mps)
     phasors = forces @ force_input(params).T
-    baseline = numpy_amplitudes(params, problem.force, problem.speeds_mps, problem.yaw_weight)
+    baseline = numpy_amplitudes(params, force, problem.speeds_mps, problem.yaw_weight)
     amp_ref = float(baseline.max()) or 1.0
     x = ca.MX.sym("x", problem.size)
     C = C_fun(x)
@@ -110,7 +179,7 @@ def channel_indices(n_cars: int, groups: Sequence[str], names: Sequence[str]) ->
     return np.sort(np.concatenate([len(names) * np.arange(n_cars) + offsets[g] for g in groups]))
 
 
-def h2_functions(problem: DamperProblem) -> dict:
+def h2_functions(problem: DesignProblem) -> dict:
     """``h2sq``: the squared H2 norm from ``h2_inputs`` to ``h2_outputs`` (over ``h2_ref``^2)."""
     import casadi as ca
 
@@ -210,7 +279,8 @@ def ride_quadrature(params: BogieTrainParameters, sources: Mapping, speeds: np.n
     grids = ride_response(params, dict(sources), speeds, grid_density=density, keep_psd=True, en12299=False)
     layout = coordinate_layout(params)
     B_f = force_input(params)
-    B_K, B_C = track_input(params) if layout.n_wheelsets else (None, None)
+    track_rows = track_input(params) if layout.n_wheelsets else None
+    assert grids.psd_f_hz is not None  # kept: keep_psd=True
     nodes, forces, weights = [], [], []
     for U, row, stable in zip(speeds, grids.psd_f_hz, grids.stable):
         if not stable:
@@ -224,6 +294,8 @@ def ride_quadrature(params: BogieTrainParameters, sources: Mapping, speeds: np.n
             if isinstance(source, BuffetingForce):
                 columns.append(np.einsum("ij,fjr->fir", B_f, BuffetingSource(source).input_factor(p, f)))
             else:
+                assert track_rows is not None  # a track source needs wheelsets (damper_problem checks it)
+                B_K, B_C = track_rows
                 rate = B_K[None] + 1j * omega[:, None, None] * B_C[None]
                 columns.append(rate @ source.input_factor(p, f))
         # Simpson's rule is linear in the values: its weights are its integrals of the unit vectors
@@ -247,14 +319,16 @@ def _floor_rows(params: BogieTrainParameters, cars: np.ndarray, zeta: np.ndarray
     return P, G
 
 
-def _ride_comfort_functions(problem: DamperProblem, nodes_from: TrainParameters, density: float) -> dict:
+def _ride_comfort_functions(problem: DesignProblem, params: BogieTrainParameters, force: BuffetingForce,
+                            nodes_from: BogieTrainParameters, density: float) -> dict:
+    """`comfort_functions` of a bogie train ``params`` (the problem's) under the field ``force`` (its)."""
     import casadi as ca
 
-    sources = comfort_sources(problem.params, problem.force, problem.track)
+    sources = comfort_sources(params, force, problem.track)
     quad = ride_quadrature(nodes_from, sources, problem.speeds_mps, density)
     cars = problem.comfort_cars
-    ref = float(quad.a_wd_rms(problem.params)[:, cars].max()) or 1.0
-    P, G = _floor_rows(problem.params, cars, quad.position_zeta_m)
+    ref = float(quad.a_wd_rms(params)[:, cars].max()) or 1.0
+    P, G = _floor_rows(params, cars, quad.position_zeta_m)
     n = P.shape[1]
     x = ca.MX.sym("x", problem.size)
     squares = []
@@ -272,16 +346,19 @@ def _ride_comfort_functions(problem: DamperProblem, nodes_from: TrainParameters,
     return {"amp2": ca.Function("amp2", [x], [ca.vertcat(*squares)]), "amp_ref": ref, "quadrature": quad}
 
 
-def comfort_functions(problem: DamperProblem, nodes_from: TrainParameters,
+def comfort_functions(problem: DesignProblem, nodes_from: TrainParameters,
                       density: float = COMFORT_GRID_DENSITY) -> dict:
     """Squared W_d-weighted RMS of the chosen cars' floor points at every train speed (CasADi),
     on the quadrature nodes of ``nodes_from``'s modes (`comfort_quadrature` for the paper's car,
     `ride_quadrature` for a bogie train)."""
     import casadi as ca
 
+    force = problem.force
+    assert isinstance(force, BuffetingForce)  # the comfort objective's field (damper_problem checks it)
     if isinstance(problem.params, BogieTrainParameters):
-        return _ride_comfort_functions(problem, nodes_from, density)
-    quad = comfort_quadrature(nodes_from, problem.force, problem.speeds_mps, grid_density=density)
+        assert isinstance(nodes_from, BogieTrainParameters)  # the problem's train with other dampers
+        return _ride_comfort_functions(problem, problem.params, force, nodes_from, density)
+    quad = comfort_quadrature(nodes_from, force, problem.speeds_mps, grid_density=density)
     cars = problem.comfort_cars
     ref = float(quad.a_wd_rms(problem.params)[:, cars].max()) or 1.0
     n = 2 * problem.params.n_cars
@@ -291,18 +368,15 @@ def comfort_functions(problem: DamperProblem, nodes_from: TrainParameters,
     for U, omega, phasors, weights in zip(quad.speeds_mps, quad.omega, quad.phasors, quad.weights):
         C_fun, M, K, _ = casadi_damping(problem.params.replace(U=float(U)), problem.blocks)
         C = C_fun(x)
-        total = 0
+        terms = []
         for w, f, weight in zip(omega, phasors, weights / ref**2):
             q = ca.solve(real_form(ca.DM(K - w**2 * M), w, C), ca.DM(np.concatenate([f.real, f.imag])),
                          LINEAR_SOLVER)
             y_r, a_r, y_i, a_i = (q[start:stop:2][cars.tolist()]
                                   for start, stop in ((0, n), (1, n), (n, 2 * n), (n + 1, 2 * n)))
             floor = [(y_r + ca.DM(z) * a_r) ** 2 + (y_i + ca.DM(z) * a_i) ** 2 for z in zeta]
-            total = total + weight * ca.horzcat(*floor)       # (n_chosen, P): car-major like numpy
+            terms.append(weight * ca.horzcat(*floor))         # (n_chosen, P): car-major like numpy
+        total = functools.reduce(operator.add, terms)
         squares.append(ca.vec(total.T))
     return {"amp2": ca.Function("amp2", [x], [ca.vertcat(*squares)]), "amp_ref": ref, "quadrature": quad}
 
-
-def with_functions(problem: DamperProblem, functions: Mapping) -> DamperProblem:
-    """A copy of the (frozen) problem whose CasADi functions include ``functions``."""
-    return dataclasses.replace(problem, functions=MappingProxyType({**problem.functions, **functions}))

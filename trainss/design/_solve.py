@@ -28,9 +28,9 @@ from .._critical import eigensystem
 from ..errors import DesignError
 from ..model import TrainMatrices, assemble, coordinate_layout, first_order
 from ..solvers import harmonic_response
-from ._objectives import comfort_functions, with_functions
+from ._objectives import comfort_functions
 from ._real_form import real_form, real_form_rows, squared_amplitudes
-from .problem import REFERENCE_DAMPING, DamperProblem
+from .problem import REFERENCE_DAMPING, DamperProblem, with_functions
 
 _ACCEPTED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 _MAX_CUT_ROUNDS = 8

@@ -52,7 +52,6 @@ from ._objectives import (
     h2_functions,
     output_groups,
     peak_functions,
-    with_functions,
 )
 from ._real_form import numpy_amplitudes
 from .band import design_band
@@ -193,7 +192,7 @@ def _tie_pairs(params: TrainParameters, blocks: Sequence[_Block], ties: str) -> 
             raise InputError(f"ties = {ties!r} needs c_f and c_b in the same layout, got {front.layout!r} "
                              f"and {back.layout!r}")
     pairs = []
-    if front is not None:
+    if front is not None and back is not None:  # both or neither (checked above)
         mirrored = ties == "mirror" and front.layout == "individual"
         pairs += [(front.start + k, back.start + (front.count - 1 - k if mirrored else k))
                   for k in range(front.count)]
@@ -230,8 +229,9 @@ class DamperProblem:
         The baseline train.
     variables, layouts : tuple of str
         Design variables and their layouts.
-    force : TravellingForce
-        The travelling force (its wavelength and C_E; the speed is swept).
+    force : TravellingForce or BuffetingForce
+        The travelling force (its wavelength and C_E; the speed is swept), or
+        the buffeting field of ``"comfort"``.
     speeds_mps : ndarray
         Force speeds V_E of the design grid, m/s.
     band_mps : tuple of float
@@ -284,7 +284,7 @@ class DamperProblem:
     params: TrainParameters
     variables: tuple[str, ...]
     layouts: tuple[str, ...]
-    force: TravellingForce
+    force: TravellingForce | BuffetingForce
     speeds_mps: np.ndarray
     band_mps: tuple[float, float]
     objective: str
@@ -297,9 +297,9 @@ class DamperProblem:
     car: int | None = None
     ties: str = "none"
     track: TrackIrregularity | None = None
-    blocks: tuple = field(repr=False, compare=False, default=())
-    tie_pairs: tuple = field(repr=False, compare=False, default=())
-    functions: Mapping = field(repr=False, compare=False, default_factory=lambda: MappingProxyType({}))
+    blocks: tuple[_Block, ...] = field(repr=False, compare=False, default=())
+    tie_pairs: tuple[tuple[int, int, float], ...] = field(repr=False, compare=False, default=())
+    functions: Mapping[str, Any] = field(repr=False, compare=False, default_factory=lambda: MappingProxyType({}))
 
     # -- conversions
     @property
@@ -310,6 +310,8 @@ class DamperProblem:
     @property
     def omega(self) -> np.ndarray:
         """Force frequencies omega_E = 2 pi V_E / lambda_E of the grid, rad/s."""
+        if not isinstance(self.force, TravellingForce):  # a comfort problem's field has no wavelength
+            raise AttributeError(f"omega is a travelling force's; the problem's force is a {type(self.force).__name__}")
         return 2 * np.pi * self.speeds_mps / self.force.wavelength
 
     def baseline_values(self) -> dict:
@@ -475,7 +477,7 @@ class DamperProblem:
         True
         """
         speeds = self.speeds_mps if speeds is None else force_speeds("speeds", speeds)
-        if self.objective == "comfort":
+        if isinstance(self.force, BuffetingForce):  # objective "comfort"
             train = self.train(values)
             if isinstance(train, BogieTrainParameters):
                 a_wd = ride_response(train, comfort_sources(train, self.force, self.track), speeds, keep_psd=False,
@@ -594,6 +596,11 @@ class DamperProblem:
                               ties=self.ties, track=self.track)
 
 
+def with_functions(problem: DamperProblem, functions: Mapping) -> DamperProblem:
+    """A copy of the (frozen) problem whose CasADi functions include ``functions`` (package-internal)."""
+    return dataclasses.replace(problem, functions=MappingProxyType({**problem.functions, **functions}))
+
+
 def _require_h2_size(params: TrainParameters, what: str) -> None:
     """Refuse an H2 objective whose Kronecker-form Lyapunov solve is out of reach."""
     if isinstance(params, BogieTrainParameters):
@@ -602,7 +609,7 @@ def _require_h2_size(params: TrainParameters, what: str) -> None:
         require_h2_cars(params.n_cars, what)
 
 
-def damper_problem(params: TrainParameters, force: TravellingForce | None = None,
+def damper_problem(params: TrainParameters, force: TravellingForce | BuffetingForce | None = None,
                    variables: Sequence[str] | str | None = None, *, layout: str | Mapping[str, str] = "uniform",
                    bounds: Mapping[str, tuple[float, float]] | None = None,
                    budget: float | str | None = "baseline", sigma: float = 0.1,

@@ -271,7 +271,7 @@ class DamperDesign:
 
 
 
-def design_dampers(params: TrainParameters, force: TravellingForce | None = None,
+def design_dampers(params: TrainParameters, force: TravellingForce | BuffetingForce | None = None,
                    variables: Sequence[str] | str | None = None, *, layout: str | Mapping[str, str] = "uniform",
                    bounds: Mapping[str, tuple[float, float]] | None = None,
                    budget: float | str | None = "baseline", sigma: float = 0.1,
@@ -296,9 +296,10 @@ def design_dampers(params: TrainParameters, force: TravellingForce | None = None
     params : TrainParameters
         The baseline train (e.g. ``preset("sakuma2008-table2")`` or
         ``preset("hs-bogie", n_cars=3)``).
-    force : TravellingForce, optional
+    force : TravellingForce or BuffetingForce, optional
         Wavelength and C_E of the force; default lambda_E = 2 l_car,
-        C_E = 0.06. Its speed is replaced by the band's speeds.
+        C_E = 0.06. Its speed is replaced by the band's speeds. The
+        buffeting field of ``"comfort"``.
     variables : sequence of str or str, optional
         Design variables, a subset of the train's dampers (or
         ``"c_f,c_eta"``): `DAMPERS` for the paper's car, `BOGIE_DAMPERS` for
@@ -483,8 +484,8 @@ def verify_design(design: DamperDesign, problem: DamperProblem) -> Verification:
     >>> v.verified, v.casadi_vs_numpy < 1e-10
     (True, True)
     """
-    if problem.objective == "comfort":
-        return _verify_comfort(design, problem)
+    if isinstance(problem.force, BuffetingForce):  # objective "comfort"
+        return _verify_comfort(design, problem, problem.force)
     optimum = design.optimum
     grid = problem.amplitudes_numpy(optimum)
     casadi = problem.amplitudes(optimum)
@@ -503,21 +504,24 @@ def verify_design(design: DamperDesign, problem: DamperProblem) -> Verification:
                         simulated_duration_s=duration, spectral_abscissa=abscissa, sigma=problem.sigma)
 
 
-def _spectral_comfort(train: TrainParameters, problem: DamperProblem, car: int) -> tuple:
+def _spectral_comfort(train: TrainParameters, problem: DamperProblem, force: BuffetingForce, car: int) -> tuple:
     """W_d-weighted RMS (3,) of car ``car``'s floor points, their weighted PSDs (3, n_f) and the grid (Hz):
     `trainss.buffeting_response` for the paper's car, `trainss.ride_response` for a bogie train."""
     if isinstance(train, BogieTrainParameters):
-        response = ride_response(train, comfort_sources(train, problem.force, problem.track), keep_psd=True,
+        response = ride_response(train, comfort_sources(train, force, problem.track), keep_psd=True,
                                  en12299=False)
-        f = response.psd_f_hz[0][np.isfinite(response.psd_f_hz[0])]
         stats = response.combined
+        assert response.psd_f_hz is not None and stats.psd_accel is not None  # kept: keep_psd=True
+        f = response.psd_f_hz[0][np.isfinite(response.psd_f_hz[0])]
         return stats.a_wd_rms_mps2[0, car], stats.psd_accel[0, car][:, :f.size] * weighting_gain(f) ** 2, f
-    response = buffeting_response(train, problem.force, keep_psd=True, en12299=False, modes=False)
+    response = buffeting_response(train, force, keep_psd=True, en12299=False, modes=False)
+    assert response.psd_f_hz is not None and response.psd_accel is not None  # kept: keep_psd=True
     f = response.psd_f_hz[0]
     return response.a_wd_rms_mps2[0, car], response.psd_accel[0, car] * weighting_gain(f) ** 2, f
 
 
-def _simulated_comfort(train: TrainParameters, problem: DamperProblem, car: int, seed: int = 0) -> tuple:
+def _simulated_comfort(train: TrainParameters, problem: DamperProblem, force: BuffetingForce, car: int,
+                       seed: int = 0) -> tuple:
     """Sample RMS (3,) of car ``car``'s W_d-weighted floor accelerations over a seeded record, and its length (s).
 
     The paper's car: `trainss.simulate_buffeting`. A bogie train: the plant's ``comfort`` outputs driven
@@ -525,10 +529,10 @@ def _simulated_comfort(train: TrainParameters, problem: DamperProblem, car: int,
     (`trainss.TrackIrregularity.realisation`) through `control.forced_response`.
     """
     if not isinstance(train, BogieTrainParameters):
-        dt = min(0.01, 1 / (4 * problem.force.band_hz(train)[1]))      # Nyquist twice the band's top
-        sim = simulate_buffeting(train, problem.force, np.arange(0.0, _COMFORT_RECORD_S, dt), seed=seed)
+        dt = min(0.01, 1 / (4 * force.band_hz(train)[1]))      # Nyquist twice the band's top
+        sim = simulate_buffeting(train, force, np.arange(0.0, _COMFORT_RECORD_S, dt), seed=seed)
         return sim.a_wd_rms()[car], _COMFORT_RECORD_S
-    sources = comfort_sources(train, problem.force, problem.track)
+    sources = comfort_sources(train, force, problem.track)
     # the track's alignment reaches U / (1 m) (83 Hz at 300 km/h): a 2 ms step resolves it
     dt, settle = 0.002, 20.0
     timepts = np.arange(0.0, settle + _BOGIE_RECORD_S, dt)
@@ -540,7 +544,7 @@ def _simulated_comfort(train: TrainParameters, problem: DamperProblem, car: int,
     return np.sqrt(np.mean(outputs**2, axis=1)), _BOGIE_RECORD_S
 
 
-def _verify_comfort(design: DamperDesign, problem: DamperProblem) -> Verification:
+def _verify_comfort(design: DamperDesign, problem: DamperProblem, force: BuffetingForce) -> Verification:
     """CasADi against the numeric route on the same nodes; the quadrature against the converged response
     over the fine speeds; a simulated record's sample RMS against the spectral one (statistical tolerance)."""
     optimum = design.optimum
@@ -555,8 +559,8 @@ def _verify_comfort(design: DamperDesign, problem: DamperProblem) -> Verificatio
     worst = np.unravel_index(np.argmax(fine_curve), fine_curve.shape)
     train = design.params.replace(U=float(design.curve_speeds_mps[worst[0]]))
     car, position = int(cars[worst[1]]), int(worst[2])
-    expected, weighted, f = _spectral_comfort(train, problem, car)
-    sampled, record = _simulated_comfort(train, problem, car)
+    expected, weighted, f = _spectral_comfort(train, problem, force, car)
+    sampled, record = _simulated_comfort(train, problem, force, car)
     # the relative standard deviation of a sample RMS over one period T: 1 / (2 sqrt(B_eff T)),
     # B_eff = (int G df)^2 / int G^2 df of the weighted PSD G (a Gaussian record)
     bandwidth = np.trapezoid(weighted[position], f) ** 2 / np.trapezoid(weighted[position] ** 2, f)

@@ -105,7 +105,7 @@ class ParetoFront:
                                  "baseline_peak_m": self.baseline_peak_m})
 
 
-def pareto_front(params: TrainParameters, budgets: Any, force: TravellingForce | None = None,
+def pareto_front(params: TrainParameters, budgets: Any, force: TravellingForce | BuffetingForce | None = None,
                  variables: Sequence[str] | str | None = None, **options: Any) -> ParetoFront:
     """Optimal peak response for each damping budget (N s/m).
 
@@ -117,7 +117,7 @@ def pareto_front(params: TrainParameters, budgets: Any, force: TravellingForce |
         The baseline train.
     budgets : array_like
         Damping budgets, N s/m (> 0; designed, and returned, in ascending order).
-    force : TravellingForce, optional
+    force : TravellingForce or BuffetingForce, optional
         As in `design_dampers`.
     variables : sequence of str or str, optional
         Design variables, as in `design_dampers` (default: the train's dampers).
