@@ -119,9 +119,10 @@ def _taylor(schedule: Schedule, a: float, b: float, near: float) -> tuple[int, n
     top = max(abs(a), abs(b))
     norm = sum(top**k * (np.linalg.norm(coefficients["A"][k], 2) + np.linalg.norm(coefficients["B_u"][k], 2))
                for k in range(3))
-    hardware = schedule.setting.hardware
-    r = hardware.dt * norm
-    d, frac = delay_split(hardware.delay_s, hardware.dt)
+    hardware, dt = schedule.setting.hardware, schedule.setting.hardware.dt
+    assert dt is not None  # a sampled piece
+    r = dt * norm
+    d, frac = delay_split(hardware.delay_s, dt)
     K = 1
     while r ** (K + 1) / math.factorial(K + 1) / max(1 - r / (K + 2), 1e-300) > _TAYLOR_RTOL:
         K += 1
@@ -157,15 +158,16 @@ class _Piece:
         # its controller rows gains in SI): the bounds in its eigenbasis are tighter; a continuous loop's are not
         self.scaling = (scipy.linalg.matrix_balance(middle, permute=False, separate=True)[1][0] if sampled
                         else np.ones(middle.shape[0]))
-        degree, error = _taylor(schedule, a, b, 0.5 * (a + b)) if sampled else (_CONTINUOUS_DEGREE, None)
+        taylor = _taylor(schedule, a, b, 0.5 * (a + b)) if sampled else None   # (degree, error bound)
+        degree = _CONTINUOUS_DEGREE if taylor is None else taylor[0]
         nodes = np.cos(np.pi * np.arange(degree + 1) / degree)
         values = np.stack([self.matrix(self.speed(t)) for t in nodes])
         shape = values.shape[1:]
         self.coefficients = chebyshev.chebfit(nodes, values.reshape(degree + 1, -1), degree).reshape((degree + 1,)
                                                                                                     + shape)
-        if sampled:
+        if taylor is not None:  # sampled
             lebesgue = 2 / math.pi * math.log(degree + 1) + 1
-            self.error = (1 + lebesgue) * error * self.scaling[None, :] / self.scaling[:, None]
+            self.error = (1 + lebesgue) * taylor[1] * self.scaling[None, :] / self.scaling[:, None]
         else:
             self.error = None
             probe = 0.37
@@ -206,7 +208,9 @@ class _Node:
         radius = _split_radius(np.linalg.eigvals(X)) if sampled else 0.0
         fast = lambda z: abs(z) < radius  # noqa: E731
         try:
-            T, Z, k = scipy.linalg.schur(X.astype(complex), output="complex", sort=fast)
+            # scipy-stubs types a callable sort as (re, im) -> bool; for output="complex" SciPy calls it with
+            # the one complex eigenvalue (scipy.linalg.schur's docs)
+            T, Z, k = scipy.linalg.schur(X.astype(complex), output="complex", sort=fast)  # type: ignore[call-overload]
             T11, T12, T22 = T[:k, :k], T[:k, k:], T[k:, k:]
             Y = scipy.linalg.solve_sylvester(T11, -T22, -T12) if k else np.zeros((0, T22.shape[0]))
             _values, V2 = np.linalg.eig(T22)
@@ -321,7 +325,7 @@ def certify(schedule: Schedule, lo: float, hi: float) -> Certificate:
             else:
                 smallest, step = min(smallest, delta), delta
             U = b if b - (U + delta) < 1e-12 * max(1.0, b) else U + delta
-    merged = []
+    merged: list[tuple[float, float]] = []
     for start, end in failed:
         if merged and start <= merged[-1][1] + 1e-9:
             merged[-1] = (merged[-1][0], end)

@@ -441,7 +441,7 @@ def loop_response(schedule, U: float, at: str, omega: np.ndarray) -> np.ndarray:
 
 def margins_at(schedule, U: float) -> tuple[Margins, Margins]:
     """The margins at the actuators and at the sensors at speed U."""
-    return tuple(margins(_loop_of(schedule, U, at)) for at in ("actuators", "sensors"))
+    return margins(_loop_of(schedule, U, "actuators")), margins(_loop_of(schedule, U, "sensors"))
 
 
 def _loop_of(schedule, U: float, at: str) -> LoopTransfer:

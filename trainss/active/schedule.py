@@ -31,7 +31,7 @@ import scipy.linalg
 
 from .._checks import real_scalar
 from .._critical import eigensystem
-from ..errors import InputError
+from ..errors import InputError, InputTypeError
 from ..model import SpeedModel
 from ..statespace import plant
 from .design_model import DesignModel, design_model, sampled_model
@@ -102,8 +102,8 @@ def setting(method: str, family: SpeedModel, layout: Layout, weights: Weights, h
     """The setting of a design over speeds up to about ``span`` (the plant polynomial's nodes)."""
     # a continuous loop takes the delay as its Pade approximant; a sampled LQG design takes it exactly, and a
     # sampled H-infinity design (continuous synthesis) adds the hold's half-period to it
-    sampled, delay = hardware.sampled, hardware.delay_s
-    design_delay = (delay + 0.5 * hardware.dt if method == "hinf" else 0.0) if sampled else delay
+    sampled, delay, dt = hardware.sampled, hardware.delay_s, hardware.dt
+    design_delay = (delay + 0.5 * dt if method == "hinf" else 0.0) if dt is not None else delay
     design = PlantPolynomial.from_builder(plant_builder(family, layout, hardware, weighted=method == "hinf",
                                                         scale=DESIGN_SCALE, delay_s=design_delay), span)
     loop, analysis = (PlantPolynomial.from_builder(plant_builder(family, layout, hardware, weighted=weighted,
@@ -133,9 +133,9 @@ def to_si(controller: tuple) -> tuple:
 
 def _lqg_at(s: Setting, U: float, weights: Weights):
     """(K, L) and the controller (design units) of the LQG design at U."""
-    model = s.design_model(U, weights)
-    if s.hardware.sampled:
-        sampled = sampled_model(model, s.hardware.dt, s.hardware.delay_s)
+    model, dt = s.design_model(U, weights), s.hardware.dt
+    if dt is not None:  # sampled
+        sampled = sampled_model(model, dt, s.hardware.delay_s)
         K, L = sampled_lqg_gains(sampled, s.layout, weights)
         plant = sampled.plant
         return (K, L), observer_controller(plant.Phi, plant.Gamma, plant.C, plant.D, K, L)
@@ -145,6 +145,7 @@ def _lqg_at(s: Setting, U: float, weights: Weights):
 
 def _within_limits(s: Setting, U: float, controller: tuple) -> bool:
     """Every actuator's RMS force within the limit and its expected peak within the saturation, at U."""
+    assert s.limits is not None  # _limited_lqg runs with the limits only (meet_limits)
     params, field, limit, saturation, duration = s.limits
     stats = loop_statistics(s.analysis_plant(U), to_si(controller), params.replace(U=U), field,
                             noise_intensity(s.layout) * DESIGN_SCALE.length**2, dt=s.hardware.dt,
@@ -197,8 +198,8 @@ def _designed(s: Setting, U: float):
                          f"matrix span {magnitudes.max() / magnitudes.min():.1e} in magnitude") from None
     A_k = solution.A_k - s.weights.sigma * np.eye(solution.A_k.shape[0])
     controller = (A_k, solution.B_k, solution.C_k, np.zeros((solution.C_k.shape[0], solution.B_k.shape[1])))
-    if s.hardware.sampled:
-        A_d, B_d = _zoh_controller(controller, s.hardware.dt)
+    if (dt := s.hardware.dt) is not None:  # sampled
+        A_d, B_d = _zoh_controller(controller, dt)
         controller = (A_d, B_d) + controller[2:]
     info = {"gamma_optimal": solution.gamma_opt, "gamma": solution.gamma, "achieved_norm": solution.achieved,
             "lqg_norm": start, "bracket": solution.bracket, "riccati_tests": solution.steps}
@@ -299,6 +300,7 @@ class Schedule:
         ``near``: for the nearest rule, the design nearest to this speed (a piece's own, at its ends).
         """
         if self.rule == "constant":
+            assert self.setting.fixed is not None  # the constant rule's controller is set with it (skyhook)
             return self.setting.fixed
         if self.rule == "nearest":
             return self.designs[int(np.argmin(np.abs(self.speeds_mps - (U if near is None else near))))][:4]
@@ -488,6 +490,9 @@ class Schedule:
         >>> d.schedule.discrete_plant(75.0).dt
         0.002
         """
+        if self.dt is None:
+            raise InputTypeError("discrete_plant needs a sampled design (Hardware(sample_hz=...)); this one is "
+                                 "continuous")
         p = self.loop_plant(U)
         return discretise(p.A, p.B_u, p.C_y, p.D_yu, self.dt, self.setting.hardware.delay_s)
 
@@ -609,6 +614,7 @@ def table_speeds(schedule: Schedule) -> np.ndarray:
 
 def _sampled_lqg(schedule: Schedule, U: float):
     K, L = _interpolate(schedule.speeds_mps, list(schedule.designs), U)
+    assert schedule.dt is not None  # a sampled LQG's table
     plant = sampled_model(schedule.setting.design_model(U), schedule.dt, schedule.setting.hardware.delay_s).plant
     return observer_controller(plant.Phi, plant.Gamma, plant.C, plant.D, K, L)
 

@@ -243,7 +243,7 @@ def _sampled(schedule, polynomial, speeds, dt, forces, measured, chunk) -> np.nd
             _, field_in = _zoh(p.A, p.B_F, dt)
             field_in = np.vstack([field_in, np.zeros((d.Phi.shape[0] - p.A.shape[0], field_in.shape[1]))])
         A_k, B_k, C_k, _ = schedule.controller_matrices(float(speeds[k]), hold=True)
-        if state is None:
+        if out is None:  # the first step
             state, x_k = np.zeros(d.Phi.shape[0]), np.zeros(A_k.shape[0])
             out = np.zeros((z.C.shape[0] + C_k.shape[0], speeds.size))
         u = C_k @ x_k
@@ -251,6 +251,7 @@ def _sampled(schedule, polynomial, speeds, dt, forces, measured, chunk) -> np.nd
         out[:, k] = np.concatenate([z.C @ state + z.D @ u + p.D_zF @ forces[k], u])
         state = d.Phi @ state + d.Gamma @ u + field_in @ forces[k]
         x_k = A_k @ x_k + B_k @ y
+    assert out is not None  # timepts holds at least two times (equally_spaced_times)
     return out
 
 
@@ -271,10 +272,11 @@ def _continuous(schedule, polynomial, speeds, dt, forces, measured, chunk) -> np
             D = np.vstack([np.hstack([p.D_zF, np.zeros((p.D_zF.shape[0], B_k.shape[1]))]),
                            np.zeros((C_k.shape[0], B.shape[1]))])
             Phi, Gamma = _zoh(A, B, dt)
-            if state is None:
-                state = np.zeros(n + n_k)
-                out = np.zeros((C.shape[0], speeds.size))
+        if out is None:  # the first step (a new chunk's key: the loop is built above)
+            state = np.zeros(n + n_k)
+            out = np.zeros((C.shape[0], speeds.size))
         inputs = np.concatenate([forces[k], measured[k]])
         out[:, k] = C @ state + D @ inputs
         state = Phi @ state + Gamma @ inputs
+    assert out is not None  # timepts holds at least two times (equally_spaced_times)
     return out

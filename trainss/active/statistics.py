@@ -179,7 +179,7 @@ def field_grid(params: TrainParameters, field: BuffetingForce, points: int = FIE
     return np.geomspace(*field.band_hz(params), points)
 
 
-def noise_grid(f_low: float, dt: float | None, points: int = _NOISE_POINTS) -> np.ndarray:
+def noise_grid(f_low: float, dt: float, points: int = _NOISE_POINTS) -> np.ndarray:
     """The frequencies over which a sampled loop's noise is integrated, up to 100 f_s, Hz."""
     return np.geomspace(1e-3 * f_low, 100.0 / dt, points)
 

@@ -117,8 +117,9 @@ def apply_weighting(signal: Any, timepts: Any, weighting: control.LTI | None = N
             raise InputError(f"timepts has step dt = {dt:g} s, too small for the weighting: its slowest pole or zero "
                              f"(|s| = {slowest:.3g} rad/s) is resolved by the bilinear transform only for |s| dt >= "
                              f"{_SMALLEST_CORNER_STEP:g}; allowed: dt >= {_SMALLEST_CORNER_STEP / slowest:.1g} s")
-        digital = scipy.signal.bilinear_zpk(zeros, poles, num[0] / den[0], 1.0 / dt)
-        sections = scipy.signal.zpk2sos(*digital)
+        z, p, k = scipy.signal.bilinear_zpk(zeros, poles, num[0] / den[0], 1.0 / dt)
+        # scipy-stubs types zpk2sos's z and p as real arrays; SciPy takes (and pairs) complex zeros and poles
+        sections = scipy.signal.zpk2sos(z, p, float(k))  # type: ignore[arg-type]
         if size == 0:
             return np.zeros_like(signal, dtype=float)
         with np.errstate(over="ignore", invalid="ignore"):
