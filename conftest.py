@@ -16,7 +16,22 @@ def _close_figures():
 
 # Doctests cannot carry a marker: the slow ones by name. A name that no longer matches a doctest of its
 # module is an error, so that a moved function does not slip back into the quick loop unnoticed.
-SLOW_DOCTESTS = {"trainss.stability.first_onset"}  # a 300-car train's banded first onset
+SLOW_DOCTESTS = {
+    "trainss.stability.first_onset",                  # a 300-car train's banded first onset
+    "trainss.active.design.ActiveDesign",             # each designs a scheduled active suspension
+    "trainss.active.design.ActiveDesign.closed_loop",
+    "trainss.active.design.ActiveDesign.controller",
+    "trainss.active.design.ActiveDesign.loop_response",
+    "trainss.active.design.ActiveDesign.plot",
+    "trainss.active.design.ActiveDesign.plot_robustness",
+    "trainss.active.design.ActiveDesign.to_dict",
+    "trainss.plots.active.plot_active_robustness",
+    "trainss.active.design.design_active",
+    "trainss.active.schedule.Schedule.discrete_plant",
+    "trainss.active.simulation.simulate_schedule",
+    "trainss.plots.active.plot_active_design",
+    "trainss.ride.analysis.ride_response",            # a bogie train under buffeting and the track
+}
 
 
 def pytest_collection_modifyitems(config, items):

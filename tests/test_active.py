@@ -57,6 +57,7 @@ def test_closed_loop_meets_the_design_margin_at_grid_speeds_and_is_stable_betwee
         np.testing.assert_allclose(by_hand, linked, rtol=1e-8, atol=1e-8)
 
 
+@pytest.mark.slow
 def test_tail_comfort_improves_and_the_force_limit_is_checked_at_every_speed(lqg):
     assert np.all(lqg.wd_ratio[1] < 0.5)
     assert np.all(lqg.actuator_rms_n < lqg.force_limit_n)

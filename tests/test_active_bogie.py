@@ -122,6 +122,7 @@ def tail_skyhook() -> BogieActiveDesign:
                                stability_range=None)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("which", ["tail_lqg", "tail_skyhook"])
 def test_tail_car_comfort_force_and_stroke_must_show(which, request):
     d = request.getfixturevalue(which)

@@ -33,6 +33,7 @@ def designs():
             for name, change in PROBLEMS.items()}
 
 
+@pytest.mark.slow
 def test_gamma_is_continuous_in_the_problem(designs):
     gammas = {name: d.schedule.designs[0][4]["gamma_optimal"] for name, d in designs.items()}
     reference = gammas["issue"]
@@ -43,6 +44,7 @@ def test_gamma_is_continuous_in_the_problem(designs):
         np.testing.assert_allclose(d.wd_ratio[4], designs["issue"].wd_ratio[4], rtol=1e-3)
 
 
+@pytest.mark.slow
 def test_every_returned_controller_achieves_its_gamma_by_an_independent_norm(designs):
     for name, d in designs.items():
         info = d.schedule.designs[0][4]
@@ -60,6 +62,7 @@ def test_every_returned_controller_achieves_its_gamma_by_an_independent_norm(des
         assert info["lqg_norm"] == pytest.approx(info["gamma_optimal"], rel=0.01)
 
 
+@pytest.mark.slow
 def test_below_the_bisected_gamma_no_controller_is_verified(designs):
     d = designs["issue"]
     s = d.schedule.setting

@@ -74,6 +74,7 @@ def test_the_sampled_loop_is_python_controls_c2d_with_a_sample_of_delay():
     assert np.max(np.abs(ours)) < 1
 
 
+@pytest.mark.slow
 def test_the_sampled_loops_statistics_match_a_time_simulation(sampled_one_car):
     design = sampled_one_car
     U, seconds = 100.0, 300.0
@@ -93,6 +94,7 @@ def test_the_sampled_loops_statistics_match_a_time_simulation(sampled_one_car):
         assert sample == pytest.approx(stats.rms[i], rel=4 * relative_sd + 0.01), name
 
 
+@pytest.mark.slow
 def test_an_accelerating_train_follows_the_spectral_rms_and_the_schedule_switches_without_bumps(sampled_one_car):
     design = sampled_one_car
     timepts, speeds = accelerating(60.0, 100.0, 0.5, design.hardware.dt)
@@ -121,6 +123,7 @@ def test_an_accelerating_train_follows_the_spectral_rms_and_the_schedule_switche
         assert np.max(jumps[k - 5:k + 5]) <= np.quantile(jumps, 0.999)
 
 
+@pytest.mark.slow
 def test_the_certificate_proves_what_a_dense_scan_sees_and_refutes_a_loss_of_stability():
     design = design_active(TWO_CARS, speeds=[0.0, 100.0, 200.0], actuators=[2], check_step=10.0,
                            critical_scan_max=500.0, robustness=False)
@@ -135,6 +138,7 @@ def test_the_certificate_proves_what_a_dense_scan_sees_and_refutes_a_loss_of_sta
     assert any(a <= critical <= b for a, b in refuted.failed_mps)
 
 
+@pytest.mark.slow
 def test_the_controller_outside_the_designed_range_is_an_input_error(sampled_one_car):
     schedule = sampled_one_car.schedule
     assert schedule.range_mps == (0.0, 120.0)
@@ -143,6 +147,7 @@ def test_the_controller_outside_the_designed_range_is_an_input_error(sampled_one
     assert sampled_one_car.controller(120.0).dt == REALISTIC.dt
 
 
+@pytest.mark.slow
 def test_the_exported_controller_and_plant_are_the_schedules(tmp_path, sampled_one_car):
     written = save_controller(sampled_one_car, tmp_path / "controller")
     data = scipy.io.loadmat(written)
@@ -157,6 +162,7 @@ def test_the_exported_controller_and_plant_are_the_schedules(tmp_path, sampled_o
     np.testing.assert_allclose(data["K"], schedule.gains()["K"])
 
 
+@pytest.mark.slow
 def test_skyhook_is_tuned_within_the_force_limit_and_is_a_damper_to_ground_on_this_car():
     design = design_active(TWO_CARS, speeds=[0.0, 100.0, 200.0], actuators=[2], method="skyhook",
                            check_step=10.0, critical_scan_max=300.0)
@@ -181,6 +187,7 @@ def test_skyhook_is_tuned_within_the_force_limit_and_is_a_damper_to_ground_on_th
     assert errors[1] < 1e-3 and errors[1] < errors[0] / 5
 
 
+@pytest.mark.slow
 def test_the_cli_takes_the_hardware_and_writes_the_controller(tmp_path, capsys):
     target = tmp_path / "k.mat"
     argv = ["design-active", "--set", "n_cars=1", "--speeds", "0:100:50", "--check-step", "25",
@@ -196,6 +203,7 @@ def test_the_cli_takes_the_hardware_and_writes_the_controller(tmp_path, capsys):
     assert "is not KEY=NUMBER" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_the_cli_does_not_report_a_design_that_breaks_its_force_limit_as_a_success(capsys):
     # issue 25: this design needs an actuator RMS force far above the 5 kN limit at high speed
     argv = ["design-active", "--preset", "sakuma2008-table3", "--actuators", "5", "--speeds", "0:400:100",

@@ -39,6 +39,7 @@ def sampled():
                          check_step=10.0, hardware=Hardware(actuator_lag_hz=10.0, delay_s=1e-3, sample_hz=500.0))
 
 
+@pytest.mark.slow
 def test_the_closed_loop_with_lagged_actuators_outputs_the_applied_forces(continuous):
     # main: TypeError, a local bool named `applied` hid trainss.active.loops.applied (found by mypy)
     loop = continuous.closed_loop(100.0, "floor")
@@ -58,6 +59,7 @@ def _loops_by_control(design, U):
     return {"actuators": -1 * control.series(P_yu, K), "sensors": -1 * control.series(K, P_yu)}
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not HAS_SLYCOT, reason="MIMO disk margins need slycot's mu bound")
 @pytest.mark.parametrize("which", ["continuous", "sampled"])
 def test_reported_disk_margins_equal_control_disk_margins(which, request):
@@ -77,6 +79,7 @@ def test_reported_disk_margins_equal_control_disk_margins(which, request):
             assert m.disk_phase_deg == pytest.approx(phase, rel=1e-3), (U, at)
 
 
+@pytest.mark.slow
 def test_loop_transfers_equal_python_controls(continuous, sampled):
     for design in (continuous, sampled):
         U = 100.0
@@ -99,6 +102,7 @@ def _pade_loop_abscissa(design, U, delay, order):
     return float(np.max(control.poles(loop).real))
 
 
+@pytest.mark.slow
 def test_continuous_delay_margin_equals_a_pade_sweep(continuous):
     r = continuous.robustness
     for i in (1, r.speeds_mps.size - 1):
@@ -126,6 +130,7 @@ def _sampled_radius(design, U, extra):
     return float(np.max(np.abs(np.linalg.eigvals(close(d.Phi, d.Gamma, d.C, d.D, A_k, B_k, C_k)))))
 
 
+@pytest.mark.slow
 def test_sampled_delay_margin_is_an_exact_discrete_delay_sweep(sampled):
     """The reported margin is exact for whole samples of extra delay (z^-k); for a fractional one the
     sampled plant's modified z-transform differs from e^{-j w tau} by the hold's images, a small share when
@@ -147,6 +152,7 @@ def test_sampled_delay_margin_is_an_exact_discrete_delay_sweep(sampled):
         assert margin == pytest.approx(0.5 * (lo + hi), rel=1e-2)
 
 
+@pytest.mark.slow
 def test_a_stable_sampled_design_with_lag_delay_and_sampling_has_positive_margins(sampled):
     r = sampled.robustness
     assert sampled.stable and sampled.certificate.certified and r.positive
@@ -155,6 +161,7 @@ def test_a_stable_sampled_design_with_lag_delay_and_sampling_has_positive_margin
         assert np.all(r.values(at, "gain_margin_db") > 1.0)
 
 
+@pytest.mark.slow
 def test_parametric_uncertainty_is_the_worst_corner_of_independent_plants():
     spreads = {"rho_car": 0.1, "C_N": 0.2}
     design = design_active(TWO_CARS, speeds=[0.0, 100.0, 200.0], actuators=[2], critical_scan_max=300.0,

@@ -67,6 +67,7 @@ def test_bench_buffeting_baselines_give_the_same_rms():
     assert r["naive_difference"] < 1e-9 and r["harmonic_difference"] < 1e-9
 
 
+@pytest.mark.slow
 def test_bench_ride_dense_route_gives_the_same_comfort():
     r = _load("bench_ride").measure(n_cars=2, n_speeds=2, budget_s=5.0, repeats=1)
     assert r["dense_speeds"] == 2 and r["difference"] < 1e-9
@@ -102,6 +103,7 @@ def test_bench_long_onsets_baseline_finds_the_same_onsets():
     assert max(abs(o.U_mps - b) for o, b in zip(ours, found)) < 1e-4
 
 
+@pytest.mark.slow
 def test_bench_long_onsets_threads_compares_the_same_run():
     """The default-threads and one-thread runs are the same onsets in fresh interpreters."""
     r = _load("bench_long_onsets").measure_threads(n_cars=2, repeats=1)

@@ -78,6 +78,7 @@ def test_the_reduced_bogie_car_gives_todays_design(objective, layout):
     np.testing.assert_allclose(design_band(reduced), design_band(paper), rtol=1e-12)
 
 
+@pytest.mark.slow
 def test_the_reduced_bogie_car_gives_todays_comfort_design_to_the_grids_accuracy():
     """The bogie route puts its nodes on ride_response's grid, the paper's on buffeting_response's."""
     paper = preset("sakuma2008-table2", n_cars=3)
@@ -102,6 +103,7 @@ def test_the_peak_objective_equals_a_dense_solve_at_random_dampers():
         np.testing.assert_allclose(prob.amplitudes_numpy(values), expected, rtol=1e-10, atol=0)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("inputs, outputs", [(("Fy",), ("y",)), (("Fy", "Mz"), ("y", "alpha", "phi"))])
 def test_the_h2_objective_equals_control_system_norm_on_the_bodys_channels(inputs, outputs):
     params = preset("hs-bogie", n_cars=2)
@@ -115,6 +117,7 @@ def test_the_h2_objective_equals_control_system_norm_on_the_bodys_channels(input
         assert prob.h2(values) == pytest.approx(control.system_norm(sys[out_names, in_names], p=2), rel=1e-8)
 
 
+@pytest.mark.slow
 def test_the_comfort_objective_equals_ride_response_on_its_nodes():
     params = preset("hs-bogie", n_cars=2)
     speeds = [70.0, 83.33]
@@ -180,6 +183,7 @@ def test_a_peak_design_of_the_hs_bogie_train_lowers_its_peak_and_verifies():
     assert body_amplitudes(params, design.curve_speeds_mps).max() == pytest.approx(design.baseline_peak_m, rel=1e-10)
 
 
+@pytest.mark.slow
 def test_a_comfort_design_against_track_and_buffeting_lowers_the_worst_floor_and_verifies():
     params = preset("hs-bogie", n_cars=2)
     speeds = [70.0, 83.33]
@@ -209,6 +213,7 @@ def test_a_comfort_design_against_track_and_buffeting_lowers_the_worst_floor_and
         assert worse >= optimum * (1 - 1e-4), (give, take)
 
 
+@pytest.mark.slow
 def test_the_command_line_designs_a_bogie_trains_comfort_against_the_track(capsys):
     status = main(["design-dampers", "--preset", "hs-bogie", "--set", "n_cars=2", "--objective", "comfort",
                    "--track", "german-low", "--vars", "c_f,c_b", "--speeds", "70:83:13", "--starts", "1",

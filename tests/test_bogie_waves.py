@@ -167,6 +167,7 @@ def _finite_spectrum(params):
     return np.sqrt(omega2) / (2 * math.pi), per_car
 
 
+@pytest.mark.slow
 def test_the_finite_trains_spectrum_fills_the_bands_and_reaches_their_edges():
     """Every natural frequency of an N-car train lies in a band; the edges are approached like 1/N^2."""
     found = bands(STILL).bands
@@ -185,6 +186,7 @@ def test_the_finite_trains_spectrum_fills_the_bands_and_reaches_their_edges():
     assert np.all((3.8 < ratio) & (ratio < 4.2)), ratio
 
 
+@pytest.mark.slow
 def test_a_jacobs_trains_frequencies_outside_the_bands_are_its_end_modes():
     """The end bodies of a Jacobs train rest on unshared frames: their modes lie outside the bands."""
     params = STILL.replace(jacobs=True, n_cars=80)
@@ -326,6 +328,7 @@ bogie_trains = st.builds(
     roll=st.booleans(), bogies=st.sampled_from(["free", "fixed"]))
 
 
+@pytest.mark.slow
 @settings(max_examples=10, deadline=None)
 @given(train=bogie_trains)
 def test_the_bands_and_waves_of_any_legal_bogie_train_are_numbers(train):
@@ -366,6 +369,7 @@ def test_dimensionless_matrices_of_the_reduced_bogie_car_are_part_2s():
 
 
 # ---- the command line and the plots ---------------------------------------------------------------------
+@pytest.mark.slow
 def test_cli_bands_of_the_bogie_train(capsys):
     assert main(["bands", "--preset", "hs-bogie", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)["bands"]

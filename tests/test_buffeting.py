@@ -75,6 +75,7 @@ def single_car(zeta):
     return p.replace(c_f=c / 2, c_b=c / 2), k, c
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("zeta", [1e-3, 1e-4])
 def test_white_noise_on_a_lightly_damped_car_has_the_closed_form_rms(zeta):
     params, k, c = single_car(zeta)

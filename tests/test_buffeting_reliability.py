@@ -68,6 +68,7 @@ def test_the_variance_above_nyquist_is_the_log_normal_tail():
         buffeting_forces(TABLE2, force, np.arange(0.0, 120.0, 0.1))
 
 
+@pytest.mark.slow
 def test_a_step_long_for_the_newmark_rule_is_said_and_a_short_one_is_silent():
     # dt = 0.05 s: nothing above Nyquist, but the trapezoidal rule answers 5 Hz as 6.6 Hz: y RMS 7 % low
     spectral = buffeting_response(TABLE2, BuffetingForce(), en12299=False, modes=False)
@@ -94,12 +95,14 @@ def test_a_long_train_below_its_onset_is_computed_and_agrees_with_the_modal_grid
     np.testing.assert_allclose(bands.y_rms_m, modal.y_rms_m, rtol=1e-6)
 
 
+@pytest.mark.slow
 def test_the_100_car_train_is_computed_at_every_speed_up_to_its_onset(capsys):
     status, out, _err = run(capsys, "buffeting", "--set", "n_cars=100", "--speeds", "320,340:365:5,372")
     rows = [line for line in out.splitlines() if re.match(r"\s+3[0-9]{2}\.00", line)]
     assert status == 0 and len(rows) == 8 and "nan" not in out and "not computed" not in out
 
 
+@pytest.mark.slow
 def test_a_speed_refused_alone_leaves_the_others_computed(monkeypatch, capsys):
     p = preset("sakuma2008-table2", n_cars=65)
     speeds = [320.0, 350.0, 370.0]
@@ -135,6 +138,7 @@ def test_the_memory_of_many_speeds_is_refused_before_any_work(capsys, monkeypatc
     assert status == 2 and "the JSON report of 399001 speeds" in err and "would need about" in err
 
 
+@pytest.mark.slow
 def test_a_speed_keeps_no_spectra_after_it_is_done():
     """The memory held grows by kilobytes a speed (main kept every speed's PSDs: 50 kB for 5 cars)."""
     def peak(n_speeds):

@@ -301,6 +301,7 @@ def oscillator_acceleration(f):
     return 0.01 * ratio**4 * np.exp(-((f - 3.0) / 3.0) ** 2) / np.abs(1 - ratio**2 + 0.1j * ratio) ** 2
 
 
+@pytest.mark.slow
 def test_spectral_a_yp95_equals_the_simulated_percentile_within_its_statistical_error():
     f = np.geomspace(0.2, 20.0, 20001)
     spectral = en12299_lateral_comfort_from_psd(f, oscillator_acceleration(f))
@@ -316,6 +317,7 @@ def test_spectral_a_yp95_equals_the_simulated_percentile_within_its_statistical_
     assert simulated == pytest.approx(float(spectral.a_p95_mps2), rel=0.03)
 
 
+@pytest.mark.slow
 def test_spectral_a_yp95_limits_narrow_and_broad_band():
     unit = control.tf([1.0], [1.0])
     # a band much narrower than 1 / 5 s: each window sees one sinusoid of Rayleigh amplitude, the mean square

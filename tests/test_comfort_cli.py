@@ -66,6 +66,7 @@ def test_spectrum_from_a_csv_file_equals_the_toml_table(capsys, tmp_path, measur
     assert from_flag["cars"][1]["y_rms_m"][0] == pytest.approx(expected.y_rms_m[0, 1], rel=1e-12)
 
 
+@pytest.mark.slow
 def test_descending_ranges_and_km_per_hour_display(capsys):
     _, down, _ = run(capsys, "--speeds", "120:80:-20", "--json")
     _, up, _ = run(capsys, "--speeds", "80:120:20", "--json")

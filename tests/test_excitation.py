@@ -116,6 +116,7 @@ def spectral_std(f, psd, record_s):
                                                                                                          axis=-1)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("extra", [{}, {"coherence": "corcos", "kappa": 1.0, "wake_C_W": 0.2}],
                          ids=["frozen", "corcos-and-wake"])
 def test_spectral_a_yp95_equals_the_simulated_within_its_statistical_error(extra):
@@ -192,6 +193,7 @@ def test_bad_excitation_input_is_a_clear_error(make, match):
         make()
 
 
+@pytest.mark.slow
 def test_measured_car_forces_convert_back_to_the_field():
     f = np.linspace(0.4, 8.0, 400)
     shape = 5e4 * np.exp(-((f - 3.0) / 1.5) ** 2)

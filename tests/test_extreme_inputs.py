@@ -77,6 +77,7 @@ def test_comfort_of_accelerations_near_the_largest_double_is_scale_free():
     assert np.all(np.isfinite(constant.window_rms_mps2))
 
 
+@pytest.mark.slow
 def test_a_time_step_the_weighting_cannot_resolve_is_refused():
     signal = np.sin(np.arange(5.0))
     # the bilinear filter: the corner step underflows; the FFT filter (the default): its start-up

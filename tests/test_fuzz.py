@@ -385,6 +385,7 @@ def test_buffeting_of_an_unstable_train_prints_no_nan(argv, capsys):
     assert "All-NaN" not in err, err
 
 
+@pytest.mark.slow
 def test_active_design_of_a_train_without_support_springs_reports_an_unbounded_passive_rms(capsys):
     # k_f = k_b = 0: the passive train drifts (a rigid-body mode at s = 0), so its RMS under the
     # stationary field is unbounded; the active suspension holds it, so the design is worth reporting
@@ -419,6 +420,7 @@ def test_huge_frequencies_and_amplitudes_give_the_asymptotes_not_nan():
 
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("change", [{"force_limit": 1e9}, {"field": BuffetingForce(strouhal=10.0)}])
 def test_weights_and_fields_slycots_sb10ad_could_not_finish_get_a_verified_h_infinity_controller(change):
     # SB10AD found no stabilizing controller for these weights or this field (the LQG loop reached a

@@ -98,6 +98,7 @@ def test_half_grid_keeps_the_ends_and_the_knots():
 
 
 # ---- the defects, each against a dense reference -----------------------------------------------------
+@pytest.mark.slow
 @pytest.mark.parametrize("name", list(TABLES))
 def test_discontinuous_tables_give_the_dense_rms(name):
     # main gave y RMS 0 (steps 1e-6 Hz wide, spikes), -45 % (1e-4 Hz) and +15 % (a 1e-3 Hz spike)

@@ -93,6 +93,7 @@ def _banded_frequency_route(n_cars: int) -> float:
     return math.sqrt(value / math.pi)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("n_cars", [15, 20])
 def test_head_to_tail_of_a_long_train_equals_the_frequency_integral(n_cars):
     """The issue's channel: 0.0 at 15 and 20 cars before the states were rescaled (true 2.50e-16

@@ -220,6 +220,7 @@ def _descendants(pid: int) -> set[int]:
     return found
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc (Linux)")
 def test_sigterm_stops_reproduce_workers_and_removes_the_staging(tmp_path):
     root = tmp_path / "pkgs"

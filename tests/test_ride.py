@@ -147,6 +147,7 @@ def test_the_sources_add_in_variance_through_independent_routes():
 
 
 # ---- time domain -------------------------------------------------------------------------------------
+@pytest.mark.slow
 def test_a_simulated_record_of_both_sources_has_the_spectral_variances():
     params = preset("hs-bogie", n_cars=1)
     force, track = BuffetingForce(), TrackIrregularity("german-low", wavelengths_m=(4.0, 250.0))
@@ -272,6 +273,7 @@ def test_bad_input_is_refused_before_any_work():
 
 
 # ---- the command line ----------------------------------------------------------------------------------------
+@pytest.mark.slow
 def test_the_ride_command_prints_every_car_per_source_and_combined(capsys):
     import json
 

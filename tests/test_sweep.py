@@ -110,10 +110,12 @@ def test_netcdf_round_trip_is_lossless(tmp_path):
         assert raw.variables["eigenvalue_real"].data.dtype.kind == "f"
 
 
+@pytest.mark.slow
 def test_processes_give_the_same_dataset_as_serial():
     xr.testing.assert_identical(small_map(scheduler="processes", workers=2), small_map())
 
 
+@pytest.mark.slow
 def test_a_continued_map_on_processes_equals_the_serial_one():
     # two chunks of whole k_theta rows, continued column to column: the calling process computes
     # one while the worker starts, the worker the other
