@@ -9,13 +9,54 @@ import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 from .. import __version__
-from .report import KINDS, NOTES_DOC, PAPER_NOTES, VERDICTS, slug
+from .report import KINDS, NOTES_DOC, PAPER_NOTES, VERDICTS, Check, slug
 
-if TYPE_CHECKING:  # in annotations only: reproduce imports this module
-    from .reproduce import AnalysisRun, Reproduction
+
+# What the pages read of `trainss.harness.reproduce`'s results, as protocols: reproduce imports this
+# module, so this one does not import it back.
+class _Analysis(Protocol):
+    """An analysis's id, title and module (`trainss.harness.reproduce.Analysis`)."""
+
+    @property
+    def figure(self) -> str: ...
+    @property
+    def title(self) -> str: ...
+    @property
+    def module(self) -> str: ...
+
+
+class _Run(Protocol):
+    """One analysis's result (`trainss.harness.reproduce.AnalysisRun`); failed means error is not None."""
+
+    @property
+    def analysis(self) -> _Analysis: ...
+    @property
+    def checks(self) -> Sequence[Check]: ...
+    @property
+    def files(self) -> Sequence[str]: ...
+    @property
+    def seconds(self) -> float: ...
+    @property
+    def error(self) -> str | None: ...
+    @property
+    def failed(self) -> bool: ...
+    def rows(self) -> list[dict]: ...
+
+
+class _Reproduction(Protocol):
+    """A whole reproduction (`trainss.harness.reproduce.Reproduction`)."""
+
+    @property
+    def out_dir(self) -> Path: ...
+    @property
+    def runs(self) -> Sequence[_Run]: ...
+    @property
+    def seconds(self) -> float: ...
+    def rows(self) -> list[dict]: ...
+    def counts_by_kind(self) -> dict[str, dict[str, int]]: ...
 
 
 NOTES_PATH = Path(__file__).resolve().parents[2] / NOTES_DOC
@@ -137,7 +178,7 @@ _OVERVIEW = ("id", "title", "time", "numbers yes/no", "claims agree/contradict",
              "context", "not comparable", "status")
 
 
-def _overview_cells(run: AnalysisRun) -> list[_Cell]:
+def _overview_cells(run: _Run) -> list[_Cell]:
     counts = verdict_counts(run.rows())
     pair = lambda kind: "/".join(str(n) for n in counts[kind].values())  # noqa: E731
     status = _Cell("FAILED: " + run.rows()[0]["note"], css="failed") if run.failed else _Cell("ran")
@@ -146,7 +187,7 @@ def _overview_cells(run: AnalysisRun) -> list[_Cell]:
             _num(pair("context")), _num(pair("not-comparable")), status]
 
 
-def _summary_line(rep: Reproduction) -> str:
+def _summary_line(rep: _Reproduction) -> str:
     counts = rep.counts_by_kind()
     rows = rep.rows()
     parts = []
@@ -199,7 +240,7 @@ def _md_table(header: Sequence[str], rows: Iterable[list[_Cell]]) -> list[str]:
             + ["| " + " | ".join(_md_cell(c) for c in cells) + " |" for cells in rows])
 
 
-def markdown_page(rep: Reproduction) -> str:
+def markdown_page(rep: _Reproduction) -> str:
     rows = rep.rows()
     lines = ["# trainss reproduction of Sakuma, Paidoussis & Price (2008), Part 2", "", _summary_line(rep), ""]
     disagreements = [row for row in rows if row["agreement"] in _DISAGREEMENTS]
@@ -216,7 +257,7 @@ def markdown_page(rep: Reproduction) -> str:
         a = run.analysis
         status = "FAILED" if run.failed else f"{len(run.checks)} rows"
         lines += [f"### {a.figure}: {a.title}", "", f"`{a.module}`, {run.seconds:.1f} s, {status}.", ""]
-        if run.failed:
+        if run.error is not None:  # failed
             lines += ["```", run.error.rstrip(), "```", ""]
         lines += [f"![{a.figure}]({name})" for name in run.files if name.endswith(".png")]
         lines.append("")
@@ -277,7 +318,7 @@ def _html_table(ident: str, header: Sequence[str], rows: Iterable[list[_Cell]]) 
     return f"<table id='{ident}'>" + head + "".join(body) + "</table>"
 
 
-def html_page(rep: Reproduction) -> str:
+def html_page(rep: _Reproduction) -> str:
     esc = html.escape
     rows = rep.rows()
     disagreements = [row for row in rows if row["agreement"] in _DISAGREEMENTS]
@@ -298,7 +339,7 @@ def html_page(rep: Reproduction) -> str:
         status = "FAILED" if run.failed else f"{len(run.checks)} rows"
         parts.append(f"<h3>{esc(a.figure)}: {esc(a.title)}</h3><p><code>{esc(a.module)}</code>, "
                      f"{run.seconds:.1f} s, {status}.</p>")
-        if run.failed:
+        if run.error is not None:  # failed
             parts.append(f"<pre>{esc(run.error)}</pre>")
         for name in run.files:
             if name.endswith(".png"):

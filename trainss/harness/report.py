@@ -32,6 +32,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from decimal import Decimal, InvalidOperation
 from pathlib import Path
+from typing import TypeGuard
 
 from .._validity import CLEARANCE, OUTSIDE, SMALL_ANGLE_RAD
 from ..errors import InputError, InputTypeError
@@ -181,9 +182,10 @@ def _decimal_places(text: str) -> tuple[float, float]:
     except InvalidOperation:
         raise InputError(f"paper = {text!r} is not a number as printed (e.g. '0.91', '104', '1.0e3')") \
             from None
-    if not number.is_finite():
+    exponent = number.as_tuple().exponent  # 'n', 'N' or 'F' for NaN, sNaN and infinity
+    if not number.is_finite() or not isinstance(exponent, int):
         raise InputError(f"paper = {text!r} is not a finite number")
-    unit = Decimal(1).scaleb(number.as_tuple().exponent)
+    unit = Decimal(1).scaleb(exponent)
     return float(number), float(unit)
 
 
@@ -218,11 +220,11 @@ def printed_tolerance(text: str, approximate: bool = False) -> tuple[float, floa
     return value, unit if approximate else unit / 2
 
 
-def _is_number(x) -> bool:
+def _is_number(x: object) -> TypeGuard[float]:
     return isinstance(x, (int, float)) and not isinstance(x, bool)
 
 
-def _finite(x) -> bool:
+def _finite(x: object) -> TypeGuard[float]:
     return _is_number(x) and math.isfinite(float(x))
 
 
@@ -566,12 +568,26 @@ class Check:
         return cls(figure, quantity, statement, value, unit, note=reason, kind="not-comparable", see=see)
 
     # ---- verdict ------------------------------------------------------------------------------
+    def _compared(self) -> tuple[float, float] | None:
+        """(target, value) when the row compares two finite numbers, else None."""
+        target = self.paper if self.kind == "paper-quantitative" else self.reference
+        value = self.value
+        if (self.kind in ("paper-quantitative", "verification") and _finite(target)
+                and (self.rtol is not None or self.atol is not None) and _finite(value)):
+            return float(target), float(value)
+        return None
+
+    def _tolerance_at(self, target: float) -> float:
+        """The absolute tolerance about a finite target; rtol or atol is set."""
+        target = abs(float(target))
+        if self.atol is None and target == 0 and self.rtol is not None:
+            return float(self.rtol)
+        return (self.atol or 0.0) + (self.rtol or 0.0) * target
+
     @property
     def comparable(self) -> bool:
         """True when the row compares two finite numbers."""
-        target = self.paper if self.kind == "paper-quantitative" else self.reference
-        return (self.kind in ("paper-quantitative", "verification") and _finite(target)
-                and (self.rtol is not None or self.atol is not None) and _finite(self.value))
+        return self._compared() is not None
 
     @property
     def relative_difference(self) -> float | None:
@@ -579,12 +595,13 @@ class Check:
 
         The target is the paper's value, or a verification's reference.
         """
-        if not self.comparable:
+        compared = self._compared()
+        if compared is None:
             return None
-        target = float(self.paper if self.kind == "paper-quantitative" else self.reference)
+        target, value = compared
         if target == 0:
-            return float(self.value)
-        return (float(self.value) - target) / abs(target)
+            return value
+        return (value - target) / abs(target)
 
     @property
     def tolerance(self) -> float | None:
@@ -592,10 +609,7 @@ class Check:
         target = self.paper if self.kind == "paper-quantitative" else self.reference
         if not _finite(target) or (self.rtol is None and self.atol is None):
             return None
-        target = abs(float(target))
-        if self.atol is None and target == 0:
-            return float(self.rtol)
-        return (self.atol or 0.0) + (self.rtol or 0.0) * target
+        return self._tolerance_at(target)
 
     @property
     def agreement(self) -> str:
@@ -609,10 +623,11 @@ class Check:
         if self.kind == "verification" and self.holds is not None:
             return "pass" if self.holds else "fail"
         yes, no = VERDICTS[self.kind]
-        if not self.comparable:
+        compared = self._compared()
+        if compared is None:
             return no
-        target = float(self.paper if self.kind == "paper-quantitative" else self.reference)
-        return yes if abs(float(self.value) - target) <= self.tolerance else no
+        target, value = compared
+        return yes if abs(value - target) <= self._tolerance_at(target) else no
 
     @property
     def note_link(self) -> str:

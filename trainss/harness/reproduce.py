@@ -35,6 +35,7 @@ from collections.abc import Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
+from importlib.machinery import ModuleSpec
 from pathlib import Path
 
 from .._checkpoints import OutputLock, atomic_write, pid_alive, remove_stale_temporaries, temporary_path
@@ -148,7 +149,7 @@ class AnalysisRun:
         >>> [(r["figure"], r["agreement"]) for r in run.rows()]
         [('fig99', 'yes')]
         """
-        if self.failed:
+        if self.error is not None:  # failed
             last = self.error.strip().splitlines()[-1] if self.error.strip() else "failed"
             return [{"figure": self.analysis.figure, "quantity": f"running {self.analysis.module}",
                      "paper": None, "value": None, "unit": "", "rtol": None,
@@ -314,12 +315,24 @@ def _declared(path: Path) -> dict[str, str | bool]:
     for node in ast.parse(path.read_text(encoding="utf-8"), filename=str(path)).body:
         if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and node.name == "run":
             declared["run"] = True
-        target = node.targets[0] if isinstance(node, ast.Assign) and len(node.targets) == 1 else \
-            node.target if isinstance(node, ast.AnnAssign) else None
+        value: ast.expr | None
+        if isinstance(node, ast.Assign) and len(node.targets) == 1:
+            target, value = node.targets[0], node.value
+        elif isinstance(node, ast.AnnAssign):
+            target, value = node.target, node.value
+        else:
+            continue
         if (isinstance(target, ast.Name) and target.id in ("FIGURE", "TITLE")
-                and isinstance(node.value, ast.Constant) and isinstance(node.value.value, str)):
-            declared[target.id] = node.value.value
+                and isinstance(value, ast.Constant) and isinstance(value.value, str)):
+            declared[target.id] = value.value
     return declared
+
+
+def _source(name: str, spec: ModuleSpec | None) -> Path:
+    """The source file of a module found on the path."""
+    if spec is None or spec.origin is None:
+        raise TypeError(f"{name} has no source file")
+    return Path(spec.origin)
 
 
 def find_analyses(package: str = DEFAULT_PACKAGE) -> list[Analysis]:
@@ -349,7 +362,7 @@ def find_analyses(package: str = DEFAULT_PACKAGE) -> list[Analysis]:
         short = name.rsplit(".", 1)[-1]
         spec = importlib.util.find_spec(name)
         try:
-            declared = _declared(Path(spec.origin))
+            declared = _declared(_source(name, spec))
         except (SyntaxError, UnicodeDecodeError, OSError, TypeError):
             found.append(Analysis(short, short, name, import_error=traceback.format_exc()))
             continue
@@ -393,8 +406,8 @@ def _run_analysis(analysis: Analysis, staging: str,
     try:
         module = importlib.import_module(analysis.module)
         with contextlib.redirect_stdout(sys.stderr):  # keep stdout for the caller's own output (--json)
-            checks = run_analysis(module.run, Path(staging), fast=fast)
-        checks = tuple(checks) if checks is not None else None
+            returned = run_analysis(module.run, Path(staging), fast=fast)
+        checks = tuple(returned) if returned is not None else ()  # None, as (), is "returned no checks"
         problem = _protocol_problem(analysis, checks, Path(staging))
         error = None if problem is None else f"protocol error: {problem}"
     except Exception:
@@ -413,7 +426,7 @@ def _worker_init(parent: int) -> None:
     matplotlib.use("Agg")
 
 
-def _protocol_problem(analysis: Analysis, checks, staging: Path) -> str | None:
+def _protocol_problem(analysis: Analysis, checks: Sequence[Check], staging: Path) -> str | None:
     """Why an analysis's result breaks the protocol, or None."""
     if not checks:
         return f"run() of {analysis.module} returned no checks"
