@@ -24,7 +24,7 @@ import pathlib
 import numpy as np
 
 from trainss import BuffetingForce, TrackIrregularity, preset, ride_response
-from trainss.active import design_active_bogie
+from trainss.active import BogieActiveDesign, design_active_bogie
 from trainss.errors import InputError
 from trainss.harness.analyses._figures import new_figure, save
 from trainss.harness.report import Check, script_main
@@ -39,9 +39,9 @@ LQG_SCALES = (1.0, 0.5, 0.3, 0.2, 0.15, 0.1, 0.08, 0.065, 0.05)     # accelerati
 SKYHOOK_GAINS = (1e4, 3e4, 1e5, 2e5, 4e5, 7e5, 1e6, 1.5e6, 2.2e6, 3e6)    # N s/m
 
 
-def _sweep(train, method: str, values) -> list[tuple[float, object]]:
+def _sweep(train, method: str, values) -> list[tuple[float, BogieActiveDesign | None]]:
     """Designs at the check speed alone (no stability range) for each weight; a loop unstable at U stops."""
-    found = []
+    found: list[tuple[float, BogieActiveDesign | None]] = []
     for value in values:
         try:
             if method == "lqg":

@@ -29,6 +29,7 @@ Part 2 has no active suspension: every row is context or verification.
 
 from __future__ import annotations
 
+import functools
 import importlib.util
 import math
 import pathlib
@@ -39,6 +40,7 @@ import numpy as np
 from trainss import (
     BuffetingForce,
     Hardware,
+    TrainParameters,
     buffeting_forces,
     buffeting_response,
     design_active,
@@ -81,10 +83,11 @@ def _simulated(design, seconds: float, seed: int):
     return rows
 
 
-def _cancelling_forces(params, field) -> np.ndarray:
+def _cancelling_forces(params: TrainParameters, field: BuffetingForce) -> np.ndarray:
     """RMS (N) of the front and rear support forces that cancel the field's Fy, Mz on the tail car."""
     f = np.geomspace(*field.band_hz(params), 2001)
     csd = force_csd(params, field, f)[:, 2 * TAIL - 2:2 * TAIL, 2 * TAIL - 2:2 * TAIL]
+    assert not isinstance(params.car_length, tuple)  # Table 2's cars are alike: one length
     arm = params.beta * params.car_length / 2
     # u_front + u_rear = -Fy, arm (u_rear - u_front) = -Mz
     mix = -0.5 * np.array([[1.0, -1.0 / arm], [1.0, 1.0 / arm]])
@@ -97,18 +100,21 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
     table2 = preset("sakuma2008-table2")
     field = BuffetingForce()
     speeds = np.arange(0.0, 401.0, 50.0 if fast else 20.0)
-    options = dict(speeds=speeds, check_step=10.0 if fast else 2.0, force_limit=FORCE_LIMIT)
+    options = functools.partial(design_active, speeds=speeds, check_step=10.0 if fast else 2.0,
+                                force_limit=FORCE_LIMIT)
     # the ideal loops' rows need no margins: only the realisable design's robustness is reported
-    ideal = dict(options, robustness=False)
-    tail = design_active(table2, actuators=[TAIL], **ideal)
-    every = design_active(table2, **ideal)
+    ideal = functools.partial(options, robustness=False)
+    tail = ideal(table2, actuators=[TAIL])
+    every = ideal(table2)
     designs = {"LQG, tail car": tail, "LQG, every car": every,
-               "H-inf, tail car": design_active(table2, actuators=[TAIL], method="hinf", **ideal)}
-    realisable = design_active(table2, actuators=[TAIL], hardware=REALISABLE, meet_limits=True, **options)
+               "H-inf, tail car": ideal(table2, actuators=[TAIL], method="hinf")}
+    realisable = options(table2, actuators=[TAIL], hardware=REALISABLE, meet_limits=True)
 
     passive = buffeting_response(table2, field, [table2.U])
-    comfort = design_dampers(table2, field, objective="comfort", car=TAIL, speeds=[table2.U], sigma=0.1,
-                             starts=1)
+    # design_dampers takes a BuffetingForce for objective="comfort" (its docstring); its annotation in
+    # trainss.design.results says TravellingForce | None
+    comfort = design_dampers(table2, field,  # type: ignore[arg-type]
+                             objective="comfort", car=TAIL, speeds=[table2.U], sigma=0.1, starts=1)
     optimum = buffeting_response(comfort.params.replace(U=table2.U), field, [table2.U])
     baseline_tail = passive.a_wd_rms_mps2[0, TAIL - 1]
     optimum_tail = optimum.a_wd_rms_mps2[0, TAIL - 1]
@@ -228,6 +234,7 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
                                    note=f"gamma bisected on the Riccati test of each speed; optimum "
                                         f"{hinf_info[0]['gamma_optimal']:.4g} to {hinf_info[-1]['gamma_optimal']:.4g}"))
     margins = realisable.robustness
+    assert margins is not None  # robustness=True (the default) for the realisable design
     smallest = {f"{name} at the {at}": float(np.nanmin(margins.values(at, field)))
                 for at in ("actuators", "sensors")
                 for name, field in (("disk gain margin dB", "disk_gain_db"), ("delay margin s", "delay_margin_s"))}

@@ -40,11 +40,14 @@ def _worst(result) -> np.ndarray:
 def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
     out_dir = pathlib.Path(out_dir)
     table2 = preset("sakuma2008-table2")
+    assert not isinstance(table2.car_length, tuple)  # Table 2's cars are alike: one length
     field = BuffetingForce()
     sinusoid = TravellingForce(wavelength=2 * table2.car_length)
     design_speeds = np.array(DESIGN_SPEEDS[::3] if fast else DESIGN_SPEEDS)
-    comfort = design_dampers(table2, field, objective="comfort", speeds=design_speeds, sigma=SIGMA, starts=1,
-                             ties="mirror")
+    # design_dampers takes a BuffetingForce for objective="comfort" (its docstring); its annotation in
+    # trainss.design.results says TravellingForce | None
+    comfort = design_dampers(table2, field,  # type: ignore[arg-type]
+                             objective="comfort", speeds=design_speeds, sigma=SIGMA, starts=1, ties="mirror")
     peak = design_dampers(table2, sinusoid, sigma=SIGMA, ties="mirror")
     designs = {"Table 2 dampers": table2, "sinusoid-peak optimum": peak.params.replace(U=table2.U),
                "comfort optimum": comfort.params.replace(U=table2.U)}
@@ -100,6 +103,7 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
     scan_ratio = float(min(scan) / comfort.peak_response_m)
 
     v = comfort.verification
+    assert v is not None  # verify=True (the default)
     base = _worst(short_curves["Table 2 dampers"])
     in_band = (speeds >= design_speeds[0]) & (speeds <= design_speeds[-1])
     band_worst = {name: float(_worst(curve)[in_band].max()) for name, curve in short_curves.items()}

@@ -146,14 +146,14 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
     checks = []
     for n in TRAINS:
         r = results[n]
-        cars = _cars(n)
+        picked = _cars(n)
         for speed in shown:
             i = int(np.argmin(np.abs(speeds - speed)))
             worst = r.a_wd_rms_mps2[i].max(axis=1)
-            ratio = worst[cars["tail"] - 1] / worst[cars["head"] - 1]
+            ratio = worst[picked["tail"] - 1] / worst[picked["head"] - 1]
             checks.append(Check.context(
                 FIGURE, f"{n} cars, U = {speeds[i]:g} m/s: tail / head a_Wd RMS (worst floor point)", float(ratio),
-                "1", note=f"head {worst[0]:.3f}, middle {worst[cars['middle'] - 1]:.3f}, tail {worst[-1]:.3f} m/s^2; "
+                "1", note=f"head {worst[0]:.3f}, middle {worst[picked['middle'] - 1]:.3f}, tail {worst[-1]:.3f} m/s^2; "
                           f"Wz up to {r.wz[i].max():.2f}"))
         worst_car = int(np.argmax(r.a_wd_rms_mps2.max(axis=(0, 2)))) + 1
         checks.append(Check.context(
@@ -181,6 +181,8 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
 
     # a simulated record against the spectral RMS
     spectral = buffeting_response(table2, force, keep_psd=True)
+    assert spectral.psd_f_hz is not None and spectral.psd_accel is not None  # keep_psd=True
+    assert spectral.a_yp95_mps2 is not None  # en12299=True (the default)
     sim = simulate_buffeting(table2, force, np.arange(0.0, RECORD_S, 0.01), seed=2008)
     fs = spectral.psd_f_hz[0]
     weighted = spectral.psd_accel[0] * weighting_gain(fs) ** 2

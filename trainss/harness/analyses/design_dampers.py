@@ -39,6 +39,7 @@ def _peak_curve(params, force, speeds):
 def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
     out_dir = pathlib.Path(out_dir)
     params = preset("sakuma2008-table2")
+    assert not isinstance(params.car_length, tuple)  # Table 2's cars are alike: one length
     force = TravellingForce(wavelength=2 * params.car_length)
     band = design_band(params)
     c_min = float(band.mean())
@@ -86,6 +87,7 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
 
     # independent check of a two-variable design: a grid along its (active) budget line
     pair = design_dampers(params, force, ["c_f", "c_eta"], sigma=_SIGMA, starts=2)
+    assert pair.budget is not None  # budget="baseline" (the default): Table 2's own total
     line = []
     for c_f in np.linspace(0.0, pair.budget / params.n_cars, 61):
         train = params.replace(c_f=float(c_f), c_eta=float((pair.budget - params.n_cars * c_f)
@@ -96,6 +98,8 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
     receptance = [np.abs(control.frequency_response(plant(p)["y[3]", "Fy[3]"], omega).magnitude).max()
                   for p in (params, individual.params)]
     v = uniform.verification
+    assert v is not None  # verify=True (the default)
+    assert h2.optimum_h2 is not None and h2.baseline_h2 is not None  # objective="h2"
     finite = np.isfinite(front.peak_response_m)
     monotone = bool(np.all(np.diff(front.peak_response_m[finite]) <= 1e-6 * front.peak_response_m[finite][:-1]))
     ratio = float(min(line) / pair.peak_response_m)

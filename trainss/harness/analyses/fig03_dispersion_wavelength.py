@@ -30,6 +30,7 @@ def _aliased_k(wavelength: np.ndarray, car_length: float) -> np.ndarray:
 def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
     out_dir = pathlib.Path(out_dir)
     car = PARAMS.car_length
+    assert not isinstance(car, tuple)  # the preset's cars are alike: one length
     wavelength = np.geomspace(5.0, 2000.0, 6000)
     disp = dispersion(PARAMS, np.abs(_aliased_k(wavelength, car)))
     b = bands(PARAMS).bands

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 import pathlib
 
@@ -50,16 +51,14 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
     # the paper: Mode 1's c_ph falls "from 1.0e3 m/s at 0.71 Hz" (its lower band edge)
     phase1 = disp.phase_velocity[:, 0]
     f_at_1000 = float(np.interp(1000.0, phase1[::-1], disp.f_hz[::-1, 0]))
-    edge = dict(note=BAND_NOTE, see=BANDS)
+    edge = functools.partial(Check.quantitative, note=BAND_NOTE, see=BANDS)
     return [
-        Check.quantitative(FIGURE, "Mode 1 band lower edge", "0.71", b[0].f_min_hz, "Hz", **edge),
-        Check.quantitative(FIGURE, "Mode 1 band upper edge", "0.73", b[0].f_max_hz, "Hz", **edge),
-        Check.quantitative(FIGURE, "Mode 2 band lower edge", "1.26", b[1].f_min_hz, "Hz", **edge),
-        Check.quantitative(FIGURE, "Mode 2 band upper edge", "1.73", b[1].f_max_hz, "Hz", **edge),
-        Check.quantitative(FIGURE, "Mode 1 minimum phase velocity (k = pi)", "37", b[0].cph_min_mps, "m/s",
-                           **edge),
-        Check.quantitative(FIGURE, "Mode 2 minimum phase velocity (k = pi)", "87", b[1].cph_min_mps, "m/s",
-                           **edge),
+        edge(FIGURE, "Mode 1 band lower edge", "0.71", b[0].f_min_hz, "Hz"),
+        edge(FIGURE, "Mode 1 band upper edge", "0.73", b[0].f_max_hz, "Hz"),
+        edge(FIGURE, "Mode 2 band lower edge", "1.26", b[1].f_min_hz, "Hz"),
+        edge(FIGURE, "Mode 2 band upper edge", "1.73", b[1].f_max_hz, "Hz"),
+        edge(FIGURE, "Mode 1 minimum phase velocity (k = pi)", "37", b[0].cph_min_mps, "m/s"),
+        edge(FIGURE, "Mode 2 minimum phase velocity (k = pi)", "87", b[1].cph_min_mps, "m/s"),
         Check.quantitative(FIGURE, "Mode 1 mid-band (maximum) group velocity", "1.4", b[0].cgp_max_mps, "m/s",
                            approximate=True, note="'approximately 1.4 m/s', read off a log axis of the "
                            "paper's beta = 1 data, whose bands differ from Table 1's", see=BANDS),

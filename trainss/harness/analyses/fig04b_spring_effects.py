@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 import pathlib
 
@@ -53,13 +54,14 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
     narrowest_other = min(others("k_theta = 0", 1))
     wider = [width["k_b = 0"][m] / max(others("k_b = 0", m)) for m in (0, 1)]
     mode2_above = all(b[1].width_hz > b[0].width_hz and b[1].f_min_hz > b[0].f_max_hz for b in found.values())
-    edge = dict(note="the paper's two-decimal reading of its figure; the edges are closed forms here",
-                see="band-edges-read-off-the-figures")
+    edge = functools.partial(Check.quantitative,
+                             note="the paper's two-decimal reading of its figure; the edges are closed forms here",
+                             see="band-edges-read-off-the-figures")
     return [
-        Check.quantitative(FIGURE, "all springs: Mode 1 lower edge", "0.69", base[0].f_min_hz, "Hz", **edge),
-        Check.quantitative(FIGURE, "all springs: Mode 1 upper edge", "0.71", base[0].f_max_hz, "Hz", **edge),
-        Check.quantitative(FIGURE, "all springs: Mode 2 lower edge", "0.91", base[1].f_min_hz, "Hz", **edge),
-        Check.quantitative(FIGURE, "all springs: Mode 2 upper edge", "1.52", base[1].f_max_hz, "Hz", **edge),
+        edge(FIGURE, "all springs: Mode 1 lower edge", "0.69", base[0].f_min_hz, "Hz"),
+        edge(FIGURE, "all springs: Mode 1 upper edge", "0.71", base[0].f_max_hz, "Hz"),
+        edge(FIGURE, "all springs: Mode 2 lower edge", "0.91", base[1].f_min_hz, "Hz"),
+        edge(FIGURE, "all springs: Mode 2 upper edge", "1.52", base[1].f_max_hz, "Hz"),
         Check.qualitative(FIGURE, "all cases: Mode 2's band wider than and above Mode 1's",
                           "the frequency band of Mode 2 is wider than that of Mode 1, and higher; this is also "
                           "the case for the other results shown in Fig. 4(b)",

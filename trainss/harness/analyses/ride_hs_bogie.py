@@ -54,6 +54,7 @@ def _direct_track_floor(params, track, f: np.ndarray, car: int, zeta: float) -> 
     mats = assemble(params)
     B_K, B_C = track_input(params)
     layout = coordinate_layout(params)
+    assert layout.phi is not None  # the hs-bogie train rolls
     row = np.zeros(layout.ndof)
     row[layout.y[car]], row[layout.alpha[car]] = 1.0, zeta
     row[layout.phi[car]] = params.floor_height - params.cg_height
@@ -158,6 +159,7 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
 
     paper = preset("sakuma2008-table2")
     banded = buffeting_response(paper, BuffetingForce(), keep_psd=True)
+    assert banded.psd_f_hz is not None  # keep_psd=True
     grid = banded.psd_f_hz[0][np.isfinite(banded.psd_f_hz[0])]
     modal = ride_response(paper, BuffetingForce(), f_hz=grid, en12299=False)
     checks.append(Check.verification(
