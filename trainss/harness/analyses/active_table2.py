@@ -111,9 +111,7 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
     realisable = options(table2, actuators=[TAIL], hardware=REALISABLE, meet_limits=True)
 
     passive = buffeting_response(table2, field, [table2.U])
-    # design_dampers takes a BuffetingForce for objective="comfort" (its docstring); its annotation in
-    # trainss.design.results says TravellingForce | None
-    comfort = design_dampers(table2, field,  # type: ignore[arg-type]
+    comfort = design_dampers(table2, field,
                              objective="comfort", car=TAIL, speeds=[table2.U], sigma=0.1, starts=1)
     optimum = buffeting_response(comfort.params.replace(U=table2.U), field, [table2.U])
     baseline_tail = passive.a_wd_rms_mps2[0, TAIL - 1]

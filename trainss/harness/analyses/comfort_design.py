@@ -44,9 +44,7 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
     field = BuffetingForce()
     sinusoid = TravellingForce(wavelength=2 * table2.car_length)
     design_speeds = np.array(DESIGN_SPEEDS[::3] if fast else DESIGN_SPEEDS)
-    # design_dampers takes a BuffetingForce for objective="comfort" (its docstring); its annotation in
-    # trainss.design.results says TravellingForce | None
-    comfort = design_dampers(table2, field,  # type: ignore[arg-type]
+    comfort = design_dampers(table2, field,
                              objective="comfort", speeds=design_speeds, sigma=SIGMA, starts=1, ties="mirror")
     peak = design_dampers(table2, sinusoid, sigma=SIGMA, ties="mirror")
     designs = {"Table 2 dampers": table2, "sinusoid-peak optimum": peak.params.replace(U=table2.U),
