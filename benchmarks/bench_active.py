@@ -13,7 +13,7 @@ in the same run, the replaced path's two costly parts on the same design:
   replaced path took them at the design speed only).
 
 A baseline too slow to run at all check speeds is timed on as many as fit in
-its budget and scaled linearly (a per-speed loop). The goal (issue 22):
+its budget and scaled linearly (a per-speed loop). The goal:
 under 60 s on 2 cores.
 """
 

@@ -1,4 +1,4 @@
-"""Benchmarks of the bogie vehicle (issue 21): onsets of the 16-car train, and long trains' steady state.
+"""Benchmarks of the bogie vehicle: onsets of the 16-car train, and long trains' steady state.
 
 - ``onsets`` of the 16-car `hs-bogie` train over 0:400:4 (goal: under 10 s),
   against the path `benchmarks/bench_long_onsets.py` times for the paper's car:

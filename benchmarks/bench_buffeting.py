@@ -15,7 +15,7 @@ frequency grids in the same run:
 A baseline too slow to run at all speeds is timed on as many speeds as fit in
 its budget and scaled linearly (exact for a per-speed loop); the printed note
 says so. Both baselines give y RMS equal to ours to the printed relative
-difference. The goals (issue 12): 16 cars < 2 s, 200 cars < 10 s.
+difference. The goals: 16 cars < 2 s, 200 cars < 10 s.
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 Two maps:
 
-- ``critical`` (issue 16): the first critical speed of the 16-car Table 1 train
+- ``critical``: the first critical speed of the 16-car Table 1 train
   in air over 50 C_N values (0 to 0.02) x 50 k_theta values (0 to 6e7 N m/rad),
   speeds 0 to 400 m/s in 4 m/s steps, by `trainss.stability_map` (onsets
   continued from column to column, with the global check) on 2 worker
