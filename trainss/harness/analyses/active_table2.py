@@ -261,7 +261,8 @@ def run(out_dir: pathlib.Path, fast: bool = False) -> list[Check]:
                            "under 5 kN RMS, stable 0-400 m/s", float(tail.wd_ratio[TAIL - 1].max()), passed=meets,
                            criterion="active/passive <= 0.5 at front, centre and rear (true field, lti_response); "
                                      "every actuator RMS < 5000 N; closed-loop max Re(s) < 0 at every check speed",
-                           note="the design goal of the active suspension; the simulated record below checks the RMS values in time"),
+                           note="the active suspension's design goal; the simulated record below checks the RMS values "
+                                "in time"),
         Check.context(FIGURE, "least actuator RMS force that halves the tail car's worst floor point (LQG)",
                       halving_force, "N", note="interpolated on the trade-off curve of the force weight"),
         Check.context(FIGURE, "RMS support forces that cancel the field's Fy, Mz on the tail car (front, rear)",
