@@ -205,7 +205,7 @@ def test_the_cli_takes_the_hardware_and_writes_the_controller(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_the_cli_does_not_report_a_design_that_breaks_its_force_limit_as_a_success(capsys):
-    # issue 25: this design needs an actuator RMS force far above the 5 kN limit at high speed
+    # this design needs an actuator RMS force far above the 5 kN limit at high speed
     argv = ["design-active", "--preset", "sakuma2008-table3", "--actuators", "5", "--speeds", "0:400:100",
             "--check-step", "10", "--critical-scan-max", "500"]
     assert main(argv) == 1

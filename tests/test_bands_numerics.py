@@ -1,4 +1,4 @@
-"""Numerics of the pass bands (issue 17 item 9): bounded work on any legal train, no NaN velocities.
+"""Numerics of the pass bands: bounded work on any legal train, no NaN velocities.
 
 `bands` refines band edges and extreme velocities by root searches started at every sign change of
 c_gp and c_ph - c_gp on its grid. On a branch that does not propagate (Re omega = 0 to round-off)

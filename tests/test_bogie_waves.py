@@ -1,4 +1,4 @@
-"""The infinite bogie train (issue 21): its unit cell is a body with its frames.
+"""The infinite bogie train: its unit cell is a body with its frames.
 
 Every expected value is computed here from the physics or by a second route: the paper car's
 quartic against the eigenvalue route, exact reductions to the paper's car and to a decoupled roll,

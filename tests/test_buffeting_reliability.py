@@ -1,4 +1,4 @@
-"""Issue 25, buffeting: what a record or a grid cannot resolve is said or refused, a speed refused
+"""Buffeting: what a record or a grid cannot resolve is said or refused, a speed refused
 alone leaves the others computed, the work's memory is estimated before it starts, undamped trains
 are marginal, and messages name the argument the user gave."""
 

@@ -1,4 +1,4 @@
-"""Failure and recovery of stability maps, with real processes and real signals (issue 17).
+"""Failure and recovery of stability maps, with real processes and real signals.
 
 Checkpoints of different maps never mix (a lock on the output, a fingerprint in every chunk);
 what we did not create is never deleted; damaged checkpoints, killed workers, a killed Dask
@@ -399,7 +399,7 @@ def test_a_killed_dask_scheduler_is_one_line(tmp_path, capsys):
     assert main(args[:-3] + ["--scheduler", "serial", "--no-progress", "--resume"]) == 0
 
 
-# ---- issue 25: a finished map, the code fingerprint, foreign locks, wrong-shaped chunks ---------
+# ---- a finished map, the code fingerprint, foreign locks, wrong-shaped chunks ---------
 def test_a_finished_map_of_another_problem_is_not_replaced_by_a_resume(tmp_path, capsys):
     out = tmp_path / "fin.nc"
     common = ["stability-map", "--preset", "sakuma2008-table1-air", "--set", "n_cars=2", "--speeds", "0:400:50",

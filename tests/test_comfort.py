@@ -208,7 +208,7 @@ def test_classic_sperling_of_a_sinusoid_is_the_closed_form(f0):
 
 
 def test_classic_sperling_of_two_sinusoids_is_the_per_line_tenth_power_sum():
-    # issue 23: 0.2 m/s^2 at 1 Hz and at 4 Hz
+    # 0.2 m/s^2 at 1 Hz and at 4 Hz
     f = np.linspace(0.5, 5.0, 45001)
     psd = narrow_band(f, 1.0, 0.2) + narrow_band(f, 4.0, 0.2)
     per_line = (sperling_closed_form(0.2, 1.0) ** 10 + sperling_closed_form(0.2, 4.0) ** 10) ** 0.1

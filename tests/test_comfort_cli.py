@@ -1,4 +1,4 @@
-"""``trainss buffeting`` as a ride-comfort engineer drives it (issue 23): measured spectra from a TOML
+"""``trainss buffeting`` as a ride-comfort engineer drives it: measured spectra from a TOML
 config or a CSV file, speed lists in any order, km/h display, the worst floor point of every car."""
 
 from __future__ import annotations

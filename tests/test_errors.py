@@ -1,6 +1,6 @@
 """The error policy: bad input is an InputError naming the argument; anything else is a bug.
 
-Issue 17 items 8 and 9, issue 15 item 6: wrong types give errors that name the argument (never an
+Wrong types give errors that name the argument (never an
 AttributeError from deep inside), and the command line maps only explicit validation to exit
 status 2, so programming errors keep their traceback.
 """
@@ -152,7 +152,7 @@ def test_cli_validation_is_status_2_and_one_line(capsys, args, fragment):
 
 
 def test_design_dampers_against_a_zero_force_is_bad_input_not_a_division_by_zero(capsys):
-    # issue 17 item 6: in vacuum F_E = C_E rho_f a U^2/2 = 0, and verification divided by the zero peak
+    # in vacuum F_E = C_E rho_f a U^2/2 = 0, and verification divided by the zero peak
     status = main(["design-dampers", "--preset", "sakuma2008-table1-vacuum", "--vars", "c_f", "--budget", "none",
                    "--starts", "1"])
     err = capsys.readouterr().err

@@ -1,4 +1,4 @@
-"""Excitation along the train (issue 23): intensity profiles, per-car spectra, the tail car's wake load,
+"""Excitation along the train: intensity profiles, per-car spectra, the tail car's wake load,
 EN 12299's a_YP95 from the spectra against simulated records (frozen and Corcos), each mode's share of
 the weighted variance, and the validity warning at high Mach number."""
 

@@ -1,5 +1,4 @@
-"""Extreme and malformed inputs: the right number in a safe scale, or one line naming the argument
-(issue 25, items 4 and 5)."""
+"""Extreme and malformed inputs: the right number in a safe scale, or one line naming the argument."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Hostile input to every command and to the public functions (issue 17): no traceback, no NaN
+"""Hostile input to every command and to the public functions: no traceback, no NaN
 printed as a result, exit status 2 and one line for bad input, memory bounded by the size limits.
 
 The command line runs in this process through `trainss.cli.main`, so an exception that escapes is a

@@ -1,4 +1,4 @@
-"""Integrals of sampled spectra on uneven grids and of discontinuous tables (issue 25).
+"""Integrals of sampled spectra on uneven grids and of discontinuous tables.
 
 Simpson's rule on very uneven steps has negative weights: a tabulated spectrum with a step
 gave y RMS exactly 0 (clamped) or -45 %, `weighted_rms_from_psd` 559 for 1, `lti_response`

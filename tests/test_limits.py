@@ -1,4 +1,4 @@
-"""Work too large for the machine is refused up front, naming the size and the limit (issue 17 item 4).
+"""Work too large for the machine is refused up front, naming the size and the limit.
 
 The estimates are checked against the peak memory the jobs really take (traced in a fresh
 process), so "refused" means "would not have fitted", and the limit does not refuse jobs that would.

@@ -1,4 +1,4 @@
-"""A result is never NaN printed as a number (issue 17 item 5).
+"""A result is never NaN printed as a number.
 
 The issue's commands printed "peak |y| = nan" (a single speed: no interior maximum; in vacuum: a
 zero force) and all-NaN amplitudes (lambda_E = 1e300 m: k l* underflowed in the yaw moment). An

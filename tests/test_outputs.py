@@ -1,6 +1,6 @@
 """Every path the command line writes: checked before any work, never through a link, never over a
 file trainss did not write, always through a temporary and a rename, locked against a second run,
-cleaned up after SIGTERM (issue 25).
+cleaned up after SIGTERM.
 
 The commands that write files are found from the parser (every option ``--out``); each is run on
 small inputs (a fake analysis package for ``reproduce``).

@@ -1,4 +1,4 @@
-"""What the eigen-solve resolves, said with the result (issue 25).
+"""What the eigen-solve resolves, said with the result.
 
 A passive train at rest cannot grow: a field of 1e30 (or a radius of 1e-30) that prints
 Re s = +3e44 must come with a warning naming the field, and `onsets` must not call such a

@@ -1,7 +1,7 @@
 """BLAS threads: the library's loops of small solves run on one thread whatever the environment says.
 
 The default OpenBLAS threads (one per core) made `onsets` of the 100-car
-train 10x slower than one thread on a busy 2-core machine (issue 25); the
+train 10x slower than one thread on a busy 2-core machine; the
 benchmark `benchmarks/bench_long_onsets.py` times that, these tests check the
 mechanism: the thread count in force inside the hot solves, not a time.
 """
