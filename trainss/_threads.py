@@ -14,26 +14,36 @@ idle machine).
 
 `one_blas_thread` (a context manager and a decorator) wraps a loop of small
 solves; `blas_threads_for` wraps one dense solve and decides by its size, also
-inside `one_blas_thread`. Neither ever raises the thread count above the one
-in force when the outermost of them was entered (the user's own limit, e.g.
+inside `one_blas_thread`. `thread_map` runs such a loop's independent items
+(the speeds of `trainss.ride_response`) on a few Python threads instead, each
+with one BLAS thread: LAPACK, BLAS and numpy's loops release the GIL, so two
+threads use two cores where the per-item solves are too small for BLAS's own.
+`one_blas_thread` and `blas_threads_for` never raise the thread count above the
+one in force when the outermost of them was entered (the user's own limit, e.g.
 from ``threadpoolctl`` or the variable, stays in force). Worker processes
 already start with one thread (`trainss._processes`); there both are no-ops.
 """
 
 from __future__ import annotations
 
+import concurrent.futures
 import functools
+import os
 import threading
-from collections.abc import Callable
-from typing import TypedDict, TypeVar
+from collections.abc import Callable, Iterable
+from typing import Any, TypedDict, TypeVar
 
 from threadpoolctl import ThreadpoolController
 
-__all__ = ["LARGE_DENSE_STATES", "blas_threads_for", "one_blas_thread"]
+__all__ = ["LARGE_DENSE_STATES", "MAX_WORKER_THREADS", "blas_threads_for", "one_blas_thread", "thread_map"]
 
 #: A dense solve with at least this many rows (states) keeps the threads in force: below it a
 #: second thread was never faster on this kind of machine (eigvals, LU; 40 to 800 rows timed).
 LARGE_DENSE_STATES = 1000
+
+#: At most this many Python threads in `thread_map`: about a third of a ride speed's time holds the GIL
+#: (py-spy --gil, 16-car train), so more threads than this bring little.
+MAX_WORKER_THREADS = 4
 
 _F = TypeVar("_F", bound=Callable)
 _lock = threading.RLock()
@@ -153,3 +163,57 @@ def blas_threads_for(states: int) -> _Limited:
     1.0
     """
     return _Limited(1 if states < LARGE_DENSE_STATES else 1 << 30)
+
+
+def _usable_cores() -> int:
+    if hasattr(os, "sched_getaffinity"):
+        return max(1, len(os.sched_getaffinity(0)))
+    return max(1, os.cpu_count() or 1)
+
+
+def thread_map(function: Callable[[Any], Any], items: Iterable[Any], threads: int | None = None) -> list:
+    """``[function(item) for item in items]`` on up to ``threads`` Python threads, each with one BLAS thread.
+
+    The items must be independent (each result depends on its item alone), so the results are the
+    serial loop's, in the items' order; an exception is raised as the serial loop would raise the
+    first (in order) that fails. One thread (or one item) runs the loop in the calling thread.
+
+    Parameters
+    ----------
+    function : callable
+        Called once per item.
+    items : iterable
+        The loop's items.
+    threads : int, optional
+        Threads (default the usable cores, at most `MAX_WORKER_THREADS` and at most the BLAS
+        threads in force when the outermost `one_blas_thread` was entered: one in a worker
+        process or under a user's limit of one; never more than one per item).
+
+    Returns
+    -------
+    list
+        ``function(item)`` per item.
+
+    Examples
+    --------
+    >>> from trainss._threads import thread_map
+    >>> thread_map(lambda x: x * x, range(5), threads=2)
+    [0, 1, 4, 9, 16]
+    """
+    items = list(items)
+    # BLAS's thread count is the process's: set once here for every worker
+    with _limited(1):
+        # never more threads than BLAS had when the toolbox was entered: a worker process's one
+        # thread, or the user's limit, also keeps this loop on one core
+        outer = _state["outer"] or 1
+        count = min(_usable_cores(), MAX_WORKER_THREADS, outer) if threads is None else int(threads)
+        count = max(1, min(count, len(items)))
+        if count == 1:
+            return [function(item) for item in items]
+        with concurrent.futures.ThreadPoolExecutor(max_workers=count, thread_name_prefix="trainss") as pool:
+            futures = [pool.submit(function, item) for item in items]
+            try:
+                return [future.result() for future in futures]
+            finally:
+                for future in futures:
+                    future.cancel()

@@ -16,7 +16,7 @@ from .._checks import force_speeds, increasing_grid, one_of, real_scalar
 from .._critical import all_decaying, eigensystem
 from .._integrals import half_grid, integrate
 from .._limits import BUFFETING_PSD_VALUES, dense_state_bytes, require_memory
-from .._threads import one_blas_thread
+from .._threads import LARGE_DENSE_STATES, one_blas_thread, thread_map
 from .._validity import speed_warning, tunnel_clearance, validity_warning
 from ..buffeting import BuffetingForce
 from ..comfort import (
@@ -237,17 +237,16 @@ def ride_response(params: TrainParameters, sources: Any, speeds: Any = None, *, 
     warnings: list[str] = [text for text in (speed_warning(U) for U in speeds) if text]
     clearance = tunnel_clearance(params)
     half = params.per_car("car_length") / 2
-    for i, U in enumerate(speeds):
+
+    def at_speed(U: float) -> dict:
+        """Everything of one speed (no shared state: the speeds run on `thread_map`'s threads)."""
         p = params.replace(U=float(U))
         sys = plant(model, RIDE_OUTPUTS, U=float(U), inputs=groups)
         A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
         eigenvalues, vectors = eigensystem(A, vectors=True)
-        abscissa[i] = float(eigenvalues.real.max())
-        stable[i] = bool(all_decaying(eigenvalues))
-        if not stable[i]:
-            warnings.append(f"U = {U:g} m/s: the train is unstable (largest real part {abscissa[i]:.3g} 1/s); "
-                            "no stationary response, RMS values are NaN")
-            continue
+        out: dict[str, Any] = {"abscissa": float(eigenvalues.real.max()), "stable": bool(all_decaying(eigenvalues))}
+        if not out["stable"]:
+            return out
         bands = [source.band_hz(p) for _, source in named]
         lo, hi = min(b[0] for b in bands), max(b[1] for b in bands)
         if given is None:
@@ -257,8 +256,6 @@ def ride_response(params: TrainParameters, sources: Any, speeds: Any = None, *, 
             f = modal_grid((lo, hi), eigenvalues, spacings, nodes, density)
         else:
             f = given
-        band[i] = f[0], f[-1]
-        points[i] = f.size
         drives = []
         for name, source in named:
             factor = source.input_factor(p, f) if hasattr(source, "input_factor") \
@@ -274,13 +271,29 @@ def ride_response(params: TrainParameters, sources: Any, speeds: Any = None, *, 
         knots = np.concatenate([np.zeros(0)] + [source.frequency_points(p) for _, source in named
                                                 if hasattr(source, "frequency_points")])
         stats = _stats_at_speed(f, psds, rows, wz, bool(en12299), knots)
+        out.update(f=f, stats=stats, change=_grid_change(f, psds, rows, stats, knots),
+                   kept=None if keep_psd is False
+                   else (f, [(psd[rows["y"]], psd[rows["stroke"]], psd[rows["floor"]]) for psd in psds]))
+        return out
+
+    # the speeds on a few threads (one BLAS thread each); a train of LARGE_DENSE_STATES states or more
+    # runs them in turn, its eigen-solves with BLAS's threads (and one speed's memory at a time)
+    threads = 1 if n_states >= LARGE_DENSE_STATES else None
+    for i, (U, at) in enumerate(zip(speeds, thread_map(at_speed, speeds, threads))):
+        abscissa[i], stable[i] = at["abscissa"], at["stable"]
+        if not stable[i]:
+            warnings.append(f"U = {U:g} m/s: the train is unstable (largest real part {abscissa[i]:.3g} 1/s); "
+                            "no stationary response, RMS values are NaN")
+            continue
+        f, stats = at["f"], at["stats"]
+        band[i] = f[0], f[-1]
+        points[i] = f.size
         for s, table in enumerate(tables):
             for k in keys:
                 if stats[k] is not None:
                     table[k][i] = stats[k][s]
-        change[i] = _grid_change(f, psds, rows, stats, knots)
-        if keep_psd is not False:
-            kept[i] = (f, [(psd[rows["y"]], psd[rows["stroke"]], psd[rows["floor"]]) for psd in psds])
+        change[i] = at["change"]
+        kept[i] = at["kept"]
         total = tables[-1]
         for j in range(n):
             # sigma(y + zeta alpha) <= sigma(y) + |zeta| sigma(alpha): a bound on either end's displacement
