@@ -105,6 +105,20 @@ def field_csd(params: TrainParameters, force: CarField, f: np.ndarray) -> np.nda
     return csd
 
 
+def frozen_factor(params: TrainParameters, force: CarField, f_hz: Any) -> np.ndarray | None:
+    """L (n_f, 2N, 1) with L L^H = `force_csd` for a frozen field without a wake load, else None.
+
+    The frozen field's CSD is S(f) P P^H (`field_csd`): its factor is sqrt(S) P, with no CSD formed
+    (package-internal: `trainss.ride.BuffetingSource`).
+    """
+    check_params(params)
+    if force.coherence != "frozen" or force.has_wake:
+        return None
+    f = real_points("f_hz", f_hz, low=0.0, low_open=True, unit="Hz")
+    p = car_phasors(params, force, f).reshape(f.size, -1)
+    return (np.sqrt(np.maximum(force.psd(params, f), 0.0))[:, None] * p)[:, :, None]
+
+
 def _exp_moments(c: ArrayLike, length: ArrayLike) -> list[np.ndarray]:
     """int_0^L u^p e^{-c u} du for p = 0..3, Re c >= 0 (series for |c| L < 1, recurrence above)."""
     c, length = np.broadcast_arrays(np.asarray(c, dtype=complex), np.asarray(length, dtype=float))

@@ -10,6 +10,7 @@ import numpy as np
 
 from .._arguments import check_params
 from ..buffeting import BuffetingForce, force_csd
+from ..buffeting.forces import frozen_factor
 from ..errors import InputTypeError
 from ..parameters import TrainParameters
 from ._factor import spectral_factor
@@ -261,8 +262,10 @@ class BuffetingSource(RandomSource):
     def input_factor(self, params: TrainParameters, f_hz: Any) -> np.ndarray:
         """L with L L^H = `input_csd`, (n_f, 2N, rank).
 
-        Rank one for the frozen field (its CSD's largest column, scaled);
-        otherwise the CSD's eigenvectors, scaled.
+        Rank one for the frozen field without a wake load (sqrt(S) P, no CSD
+        formed: `trainss.force_csd`); otherwise the CSD's factor (its
+        largest column, scaled, where that is of rank one, else its
+        eigenvectors, scaled).
 
         Parameters
         ----------
@@ -283,5 +286,6 @@ class BuffetingSource(RandomSource):
         >>> corcos.input_factor(preset("sakuma2008-table2", n_cars=2), [2.0, 3.0]).shape[2] > 1
         True
         """
-        return spectral_factor(self.input_csd(params, f_hz))
+        factor = frozen_factor(params, self.force, f_hz)
+        return spectral_factor(self.input_csd(params, f_hz)) if factor is None else factor
 
