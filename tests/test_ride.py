@@ -23,6 +23,7 @@ from trainss import (
     plant,
     preset,
     ride_response,
+    weighted_rms_from_psd,
     weighting_gain,
 )
 from trainss._integrals import integrate
@@ -234,6 +235,53 @@ def test_any_source_with_a_cross_spectral_matrix_is_a_source():
         H = sys.C @ np.linalg.solve(2j * np.pi * fk * np.eye(sys.nstates) - sys.A, sys.B) + sys.D
         expected[:, k] = 4e6 * np.abs(H[:, 0]) ** 2 + 9e8 * np.abs(H[:, 3]) ** 2
     assert relative(r.statistics("white").psd_accel[0].reshape(6, -1), expected) < 1e-9
+
+
+# ---- the modal route on threads against the dense solve per frequency -------------------------------
+def _dense_wd_rms(params, sources, U, f, knots):
+    """W_d RMS (n_sources, N, 3) at one speed: per frequency a dense solve of (i w I - A) X = B and the
+    outputs' PSDs diag(H S H^H) from each source's cross-spectral matrix S (no factor, no modes)."""
+    p = params.replace(U=U)
+    psds = np.zeros((len(sources), 3 * params.n_cars, f.size))
+    for s, source in enumerate(sources):
+        sys = plant(params, "floor", U=U, inputs=source.input_group)
+        A, B, C, D = (np.asarray(m) for m in (sys.A, sys.B, sys.C, sys.D))
+        S = source.input_csd(p, f)
+        for k, fk in enumerate(f):
+            H = C @ np.linalg.solve(2j * np.pi * fk * np.eye(A.shape[0]) - A, B) + D
+            psds[s, :, k] = np.real(np.einsum("oi,ij,oj->o", H, S[k], np.conj(H)))
+    return weighted_rms_from_psd(f, psds.reshape(len(sources), params.n_cars, 3, -1), breaks_hz=knots)
+
+
+def test_the_speeds_on_threads_are_the_dense_solve_and_the_serial_loop(monkeypatch):
+    """Per source and combined W_d RMS to 1e-10 of a dense solve per frequency on the same grids (the
+    buffeting factor sqrt(S) P and the modal sum against diag(H S H^H)); one thread gives the same bits."""
+    import trainss._threads
+
+    params = preset("hs-bogie", n_cars=4)
+    sources = [BuffetingForce(), TrackIrregularity("german-low")]
+    speeds = [50.0, 360.0, 83.3, 95.0]          # 360 m/s is unstable: its warning keeps its place
+    r = ride_response(params, sources, speeds, keep_psd=True, en12299=False)
+    assert r.stable.tolist() == [True, False, True, True]
+    wrapped = [BuffetingSource(sources[0]), sources[1]]
+    for i, U in enumerate(speeds):
+        if not r.stable[i]:
+            continue
+        f = r.psd_f_hz[i][np.isfinite(r.psd_f_hz[i])]
+        p = params.replace(U=U)
+        knots = np.concatenate([np.zeros(0)] + [s.frequency_points(p) for s in wrapped
+                                                if hasattr(s, "frequency_points")])
+        dense = _dense_wd_rms(params, wrapped, U, f, knots)
+        for s, name in enumerate(r.sources):
+            assert relative(r.statistics(name).a_wd_rms_mps2[i], dense[s]) < 1e-10
+        assert relative(r.combined.a_wd_rms_mps2[i], np.sqrt((dense ** 2).sum(axis=0))) < 1e-10
+    monkeypatch.setattr(trainss._threads, "MAX_WORKER_THREADS", 1)
+    serial = ride_response(params, sources, speeds, keep_psd=True, en12299=False)
+    for name in r.sources + (COMBINED,):
+        for quantity in QUANTITIES:
+            assert np.array_equal(getattr(serial.statistics(name), quantity),
+                                  getattr(r.statistics(name), quantity), equal_nan=True)
+    assert serial.warnings == r.warnings and np.array_equal(serial.grid_change, r.grid_change, equal_nan=True)
 
 
 # ---- results ------------------------------------------------------------------------------------------------
