@@ -116,11 +116,13 @@ def test_two_maps_on_one_output_cannot_mix(tmp_path, slow_reference):
     # the scenario: map A runs, map B (another k_eta) starts on the same output, both are
     # interrupted, B is resumed. B must be refused while A runs, and its resume must refuse A's chunks.
     out = tmp_path / "mix.nc"
-    # each chunk 0.2 s slower, so that map A cannot finish its last ten chunks (0.9 s unslowed) before the
-    # refusal and the interrupt arrive, however loaded the machine (it once did)
-    slower = ("import time, trainss.sweep\ncompute = trainss.sweep._compute_chunk\n"
-              "trainss.sweep._compute_chunk = lambda task: (time.sleep(0.2), compute(task))[1]\n")
-    first = _start(_map_script(out, prelude=slower))
+    # map A holds before its third chunk until the interrupt arrives, so that it cannot finish before the
+    # refusal and the interrupt, however loaded the machine (with each chunk only 0.2 s slower, it once did)
+    gated = ("import time, trainss.sweep\ncompute = trainss.sweep._compute_chunk\ncalls = []\n"
+             "def held(task):\n    calls.append(task)\n    while len(calls) > 2:\n        time.sleep(0.05)\n"
+             "    return compute(task)\n"
+             "trainss.sweep._compute_chunk = held\n")
+    first = _start(_map_script(out, prelude=gated))
     try:
         _wait_for(lambda: len(_chunks(out)) >= 2, first)
         lock = json.loads(out.with_name("mix.nc.lock").read_text())

@@ -331,7 +331,7 @@ def _declared(path: Path) -> dict[str, str | bool]:
 def _source(name: str, spec: ModuleSpec | None) -> Path:
     """The source file of a module found on the path."""
     if spec is None or spec.origin is None:
-        raise TypeError(f"{name} has no source file")
+        raise FileNotFoundError(f"{name} has no source file")
     return Path(spec.origin)
 
 
@@ -363,7 +363,7 @@ def find_analyses(package: str = DEFAULT_PACKAGE) -> list[Analysis]:
         spec = importlib.util.find_spec(name)
         try:
             declared = _declared(_source(name, spec))
-        except (SyntaxError, UnicodeDecodeError, OSError, TypeError):
+        except (SyntaxError, UnicodeDecodeError, OSError):
             found.append(Analysis(short, short, name, import_error=traceback.format_exc()))
             continue
         if "run" not in declared and "FIGURE" not in declared:
