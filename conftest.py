@@ -31,6 +31,8 @@ SLOW_DOCTESTS = {
     "trainss.active.simulation.simulate_schedule",
     "trainss.plots.active.plot_active_design",
     "trainss.ride.analysis.ride_response",            # a bogie train under buffeting and the track
+    "trainss.ride.results.RideResponse",
+    "trainss.plots.random_responses.plot_ride_response",
 }
 
 

@@ -81,6 +81,7 @@ def test_tail_comfort_improves_and_the_force_limit_is_checked_at_every_speed(lqg
         np.testing.assert_allclose(report.force_rms_n[at, 0], lqg.actuator_rms_n[0], rtol=1e-9)
 
 
+@pytest.mark.slow
 def test_critical_speeds_bracket_the_loss_of_stability(lqg):
     passive = lqg.critical_speed_passive_mps
     active = lqg.critical_speed_active_mps
@@ -102,6 +103,7 @@ def test_a_prohibitive_force_weight_leaves_the_passive_train():
     assert design.actuator_rms_n.max() < 1.0
 
 
+@pytest.mark.slow
 def test_time_simulation_of_the_closed_loop_matches_the_spectral_rms(lqg):
     """A seeded realisation of the field through the closed loop: sample RMS vs spectral RMS."""
     U = lqg.params.U
@@ -123,6 +125,7 @@ def test_time_simulation_of_the_closed_loop_matches_the_spectral_rms(lqg):
         assert sample == pytest.approx(spectral.rms[i], rel=4 * relative_sd), name
 
 
+@pytest.mark.slow
 def test_reported_rms_is_the_field_and_the_sensor_noise_of_an_independent_loop(lqg):
     # python-control's interconnect of the plant, the controller and a noise input per measurement: the field's
     # RMS by lti_response, the noise's by its H2 norm; the two are independent, so their variances add
@@ -138,6 +141,7 @@ def test_reported_rms_is_the_field_and_the_sensor_noise_of_an_independent_loop(l
     assert routes["a_wd_front[2]"][1] > 0.2 * routes["a_wd_front[2]"][0]
 
 
+@pytest.mark.slow
 def test_ten_times_the_sensor_noise_changes_the_reported_rms_as_the_independent_loop_predicts(lqg):
     from active_routes import field_and_noise_rms
 

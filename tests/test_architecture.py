@@ -10,12 +10,15 @@ other without a circle.
 from __future__ import annotations
 
 import ast
+import functools
 import graphlib
 from pathlib import Path
 
 import pytest
 
 PACKAGE = Path(__file__).parents[1] / "trainss"
+# every check walks the same modules' sources: each is parsed once
+_parse = functools.lru_cache(maxsize=None)(ast.parse)
 
 # docs/architecture.md, bottom to top: a module imports (anywhere in it) only from lower rows.
 # "trainss" is the package root (its __init__ re-exports the public API of the rows below it).
@@ -63,7 +66,7 @@ def private_imports(module: str, source: str) -> list[str]:
     import real_scalar``) do not.
     """
     found, modules = [], {}
-    for node in ast.walk(ast.parse(source)):
+    for node in ast.walk(_parse(source)):
         if isinstance(node, ast.ImportFrom):
             target = _target(module, node)
             if not target.startswith("trainss"):
@@ -77,7 +80,7 @@ def private_imports(module: str, source: str) -> list[str]:
             for alias in node.names:
                 if alias.name.startswith("trainss.") and alias.asname:
                     modules[alias.asname] = alias.name
-    found.extend(f"line {node.lineno}: {modules[node.value.id]}.{node.attr}" for node in ast.walk(ast.parse(source))
+    found.extend(f"line {node.lineno}: {modules[node.value.id]}.{node.attr}" for node in ast.walk(_parse(source))
                  if isinstance(node, ast.Attribute) and _is_private(node.attr) and isinstance(node.value, ast.Name)
                  and node.value.id in modules and modules[node.value.id] != module)
     return found
@@ -96,7 +99,7 @@ def trainss_imports(module: str, source: str) -> list[tuple[int, str, bool]]:
     when it is one, else the package) and ``import trainss.x`` count, at module level or
     inside a function or class.
     """
-    tree = ast.parse(source)
+    tree = _parse(source)
     top = {id(node) for node in tree.body}
     found = []
     for node in ast.walk(tree):
@@ -299,7 +302,7 @@ def _scoped(source: str | ast.Module, wanted) -> list[tuple[str, int]]:
                 inner = f"{scope}.{child.name}" if scope else child.name
             visit(child, inner)
 
-    visit(ast.parse(source) if isinstance(source, str) else source, "")
+    visit(_parse(source) if isinstance(source, str) else source, "")
     return found
 
 
@@ -371,7 +374,7 @@ def train_type_checks(source: str) -> list[tuple[str, int]]:
 
 def validity_wording(source: str) -> list[tuple[str, int]]:
     """String literals that word the linear model's validity (documentation strings do not count)."""
-    tree = ast.parse(source)
+    tree = _parse(source)
     documentation = {id(node.value) for node in ast.walk(tree)
                      if isinstance(node, ast.Expr) and isinstance(node.value, ast.Constant)}
     return _scoped(tree, lambda node: isinstance(node, ast.Constant) and isinstance(node.value, str)
@@ -404,7 +407,7 @@ def function_imports(module: str, source: str) -> list[tuple[str, int]]:
     Only heavy optional third-party packages are imported inside functions; ``if TYPE_CHECKING:``
     blocks stand at module level.
     """
-    tree = ast.parse(source)
+    tree = _parse(source)
     return [(scope, line) for scope, line in _scoped(tree, lambda node: isinstance(node, (ast.Import, ast.ImportFrom))
                                                      and bool(trainss_imports(module, ast.unparse(node))))
             if scope != "<module>"]
@@ -479,7 +482,7 @@ def test_the_public_api_is_curated():
     # no public name hides a module of the package (trainss.plant is the function; its module is statespace)
     assert [name for name in names if _module_exists(f"trainss.{name}")] == []
     # the root lists its names one by one: no star import re-exports a module's whole surface
-    tree = ast.parse(MODULES["trainss.__init__"])
+    tree = _parse(MODULES["trainss.__init__"])
     assert not [node.lineno for node in ast.walk(tree)
                 if isinstance(node, ast.ImportFrom) and any(alias.name == "*" for alias in node.names)]
 

@@ -254,6 +254,7 @@ def _dense_wd_rms(params, sources, U, f, knots):
     return weighted_rms_from_psd(f, psds.reshape(len(sources), params.n_cars, 3, -1), breaks_hz=knots)
 
 
+@pytest.mark.slow
 def test_the_speeds_on_threads_are_the_dense_solve_and_the_serial_loop(monkeypatch):
     """Per source and combined W_d RMS to 1e-10 of a dense solve per frequency on the same grids (the
     buffeting factor sqrt(S) P and the modal sum against diag(H S H^H)); one thread gives the same bits."""
