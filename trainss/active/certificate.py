@@ -205,19 +205,27 @@ class _Node:
     def __init__(self, piece: _Piece, U: float, sampled: bool):
         X = piece.matrix(U)
         self.ok = False
-        radius = _split_radius(np.linalg.eigvals(X)) if sampled else 0.0
+        eigenvalues = np.linalg.eigvals(X) if sampled else np.zeros(0)
+        radius = _split_radius(eigenvalues) if sampled else 0.0
         fast = lambda z: abs(z) < radius  # noqa: E731
+        n = X.shape[0]
         try:
-            # scipy-stubs types a callable sort as (re, im) -> bool; for output="complex" SciPy calls it with
-            # the one complex eigenvalue (scipy.linalg.schur's docs)
-            T, Z, k = scipy.linalg.schur(X.astype(complex), output="complex", sort=fast)  # type: ignore[call-overload]
-            T11, T12, T22 = T[:k, :k], T[:k, k:], T[k:, k:]
-            Y = scipy.linalg.solve_sylvester(T11, -T22, -T12) if k else np.zeros((0, T22.shape[0]))
-            _values, V2 = np.linalg.eig(T22)
+            if np.any(np.abs(eigenvalues) < radius):
+                # scipy-stubs types a callable sort as (re, im) -> bool; for output="complex" SciPy calls it
+                # with the one complex eigenvalue (scipy.linalg.schur's docs)
+                T, Z, k = scipy.linalg.schur(X.astype(complex), output="complex",  # type: ignore[call-overload]
+                                             sort=fast)
+                T11, T12, T22 = T[:k, :k], T[:k, k:], T[k:, k:]
+                Y = scipy.linalg.solve_sylvester(T11, -T22, -T12) if k else np.zeros((0, T22.shape[0]))
+                _values, V2 = np.linalg.eig(T22)
+            else:
+                # no fast cluster: X's own eigenvectors diagonalise it (a third of the Schur route's time; the
+                # couplings below bound whatever the basis leaves off the diagonal, so any basis proves)
+                k, Z, Y = 0, np.eye(n), np.zeros((0, n))
+                _values, V2 = np.linalg.eig(X)
             W2 = np.linalg.inv(V2)
         except (np.linalg.LinAlgError, ValueError):
             return
-        n = X.shape[0]
         # X = Tr diag(T11, Lambda) Tr^-1, Tr = Z [[I, Y], [0, I]] diag(I, V2)
         right = np.zeros((n, n), dtype=complex)
         right[:k, :k] = np.eye(k)
