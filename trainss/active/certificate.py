@@ -218,24 +218,25 @@ class _Node:
                 T11, T12, T22 = T[:k, :k], T[:k, k:], T[k:, k:]
                 Y = scipy.linalg.solve_sylvester(T11, -T22, -T12) if k else np.zeros((0, T22.shape[0]))
                 _values, V2 = np.linalg.eig(T22)
+                W2 = np.linalg.inv(V2)
+                # X = Tr diag(T11, Lambda) Tr^-1, Tr = Z [[I, Y], [0, I]] diag(I, V2)
+                right = np.zeros((n, n), dtype=complex)
+                right[:k, :k] = np.eye(k)
+                right[:k, k:] = Y @ V2
+                right[k:, k:] = V2
+                left = np.zeros((n, n), dtype=complex)
+                left[:k, :k] = np.eye(k)
+                left[:k, k:] = -Y
+                left[k:, k:] = W2
+                Tr, Ti = Z @ right, left @ Z.conj().T
             else:
                 # no fast cluster: X's own eigenvectors diagonalise it (a third of the Schur route's time; the
                 # couplings below bound whatever the basis leaves off the diagonal, so any basis proves)
-                k, Z, Y = 0, np.eye(n), np.zeros((0, n))
-                _values, V2 = np.linalg.eig(X)
-            W2 = np.linalg.inv(V2)
+                k = 0
+                _values, Tr = np.linalg.eig(X)
+                Ti = np.linalg.inv(Tr)
         except (np.linalg.LinAlgError, ValueError):
             return
-        # X = Tr diag(T11, Lambda) Tr^-1, Tr = Z [[I, Y], [0, I]] diag(I, V2)
-        right = np.zeros((n, n), dtype=complex)
-        right[:k, :k] = np.eye(k)
-        right[:k, k:] = Y @ V2
-        right[k:, k:] = V2
-        left = np.zeros((n, n), dtype=complex)
-        left[:k, :k] = np.eye(k)
-        left[:k, k:] = -Y
-        left[k:, k:] = W2
-        Tr, Ti = Z @ right, left @ Z.conj().T
         if not (np.all(np.isfinite(Tr)) and np.all(np.isfinite(Ti))):
             return
         self.ok = True
