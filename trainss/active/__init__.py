@@ -9,6 +9,8 @@ One module per job (docs/active.md):
 - `design_model`: the augmented design model, continuous or sampled;
 - `lqg`, `hinf`, `tuning`: the syntheses (LQG; verified H-infinity
   gamma-bisection; skyhook gains tuned by IPOPT);
+- `mixsyn`: mixed-sensitivity (S/KS/T) weights and their generalized plant;
+- `reduction`: the controller's order cut by balanced truncation;
 - `schedule`: the public gain schedule (`Schedule`);
 - `statistics`: RMS, peaks and limits per speed under the field and noise;
 - `robustness`: loop transfers, disk, classical and delay margins,
@@ -26,8 +28,9 @@ from .design import METHODS, ActiveDesign, design_active
 from .export import save_controller
 from .layout import DEFAULT_SENSOR_NOISE
 from .loops import Hardware
+from .mixsyn import MixsynWeights
 from .schedule import Schedule
 from .simulation import simulate_schedule
 
-__all__ = ["METHODS", "ActiveDesign", "design_active", "DEFAULT_SENSOR_NOISE", "Hardware", "Schedule",
+__all__ = ["METHODS", "ActiveDesign", "design_active", "DEFAULT_SENSOR_NOISE", "Hardware", "MixsynWeights", "Schedule",
            "simulate_schedule", "save_controller", "BogieActiveDesign", "design_active_bogie"]

@@ -44,7 +44,7 @@ import control
 import numpy as np
 
 from .._arguments import check_instance, check_paper_car
-from .._checks import increasing_grid, one_of, real_points, real_scalar
+from .._checks import increasing_grid, one_of, positive_int, real_points, real_scalar
 from .._critical import eigensystem, is_oscillatory
 from .._limits import MAX_ACTIVE_STATES, MAX_CHECK_SPEEDS, require_at_most
 from ..buffeting import BuffetingForce
@@ -61,8 +61,9 @@ from .export import save_controller
 from .layout import DESIGN_SCALE, Layout, Weights, cars, sensor_noise as noise_densities, weight
 from .loops import Hardware, PlantPolynomial, applied, decays, loop_plant
 from .lqg import noise_intensity
+from .mixsyn import MixsynWeights, check_poles
 from .robustness import RobustnessReport, loop_response, margins_at
-from .schedule import Schedule, design_schedule, extend, plant_builder, setting, spectrum, stable_at, uses
+from .schedule import Schedule, design_schedule, extend, hinf_order, plant_builder, setting, spectrum, stable_at, uses
 from .statistics import SpeedReport, crest_factor, gaussian_exceedance, loop_statistics
 from .tuning import tune_skyhook
 
@@ -571,7 +572,8 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
                   critical_scan_max: float | None = None, hardware: Hardware | None = None,
                   stroke_limit: float | None = None, peak_duration_s: float = 600.0,
                   uncertainty: dict | None = None, robustness: bool = True, certify_range: bool = True,
-                  meet_limits: bool = False) -> ActiveDesign:
+                  meet_limits: bool = False, hinf_weights: MixsynWeights | None = None,
+                  controller_order: int | None = None) -> ActiveDesign:
     """Design an active lateral suspension, scheduled on the speed.
 
     Parameters
@@ -647,6 +649,22 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
         the interpolation between speeds (default False: the limits are
         checked and reported, not met by design). The factors are in
         ``schedule.to_dict()``.
+    hinf_weights : MixsynWeights, optional
+        H-infinity only: design on the mixed-sensitivity problem of these
+        S/KS/T weights (`trainss.active.mixsyn`; the plant from the commands
+        to the measurements, design units) instead of on the LQG's weighted
+        floor accelerations, strokes and commands (default). The weights
+        used are in ``schedule.to_dict()["hinf"]``.
+    controller_order : int, optional
+        H-infinity only: cut each schedule speed's controller to this order
+        (1 to its full order) by balanced truncation of its stable part
+        (`trainss.active.reduction`; the unstable part kept whole). A
+        reduced controller whose closed loop is unstable at its schedule
+        speed is refused. Full and reduced order, the Hankel singular
+        values, the bound 2 sum(dropped) and the measured ||K - K_r||_inf
+        (SI: N per m, m/s, m/s^2 measured) and the closed loop's norm with
+        each controller are in ``schedule.to_dict()["hinf"]`` (default:
+        not reduced).
 
     Returns
     -------
@@ -693,6 +711,16 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
                                                                    low_open=True, high=1e3, unit="m")
     duration = real_scalar("peak_duration_s", peak_duration_s, low=1.0, high=1e6, unit="s")
     spreads = _uncertainty(uncertainty)
+    if hinf_weights is not None:
+        check_instance("hinf_weights", hinf_weights, MixsynWeights)
+        if method != "hinf":
+            raise InputError(f"hinf_weights is for method='hinf'; method = {method!r}")
+        check_poles(hinf_weights, weights.sigma)
+    if controller_order is not None:
+        if method != "hinf":
+            # the LQG schedule interpolates gains of an observer that carries A(U): there is no one controller to cut
+            raise InputError(f"controller_order = {controller_order!r} is for method='hinf'; method = {method!r}")
+        positive_int("controller_order", controller_order)
     if meet_limits and method != "lqg":
         raise InputError(f"meet_limits = True is for method='lqg'; method = {method!r} (skyhook meets the force "
                          "limit by its tuning)")
@@ -705,17 +733,25 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
                     f"critical_scan_max = {scan_max!r} m/s is out of range: scanned every 5 check_step = "
                     f"{5 * step:g} m/s it gives {scan_count:.3g} speeds; allowed range [{hi:g}, "
                     f"{5 * step * (MAX_CHECK_SPEEDS - 1):g}] m/s at this check_step")
-    states = 4 * n + 4 * n + (18 * len(layout.comfort) if method == "hinf" else 0)
+    filters = 18 * len(layout.comfort) if hinf_weights is None else hinf_weights.states(len(layout.measurements),
+                                                                                         len(layout.actuator_names))
+    states = 4 * n + 4 * n + (filters if method == "hinf" else 0)
     require_at_most(states, MAX_ACTIVE_STATES,
                     f"the design model would have {states} states (4N train + 4N disturbance"
-                    f"{' + 18 per comfort car' if method == 'hinf' else ''}); allowed at most {MAX_ACTIVE_STATES}: "
+                    f"{' + the H-infinity weights' if method == 'hinf' else ''}); allowed at most {MAX_ACTIVE_STATES}: "
                     "use fewer cars or comfort cars")
 
     family = speed_model(params)
     disturbance = disturbance_model(params, field_)
     positive = np.concatenate([grid[grid > 0], [U_design]])
     lowest = float(np.min(positive))
-    s = setting(method, family, layout, weights, hardware_, disturbance, lowest, span=max(hi, 1.0))
+    s = setting(method, family, layout, weights, hardware_, disturbance, lowest, span=max(hi, 1.0),
+                mixsyn=hinf_weights, controller_order=controller_order)
+    if hinf_weights is not None or controller_order is not None:
+        # the weights' rank test, and the controller's order (the generalized plant's, the same at every speed)
+        full = hinf_order(s, lowest)
+        if controller_order is not None:
+            positive_int("controller_order", controller_order, maximum=full)
     saturation = hardware_.saturation_n or _SATURATION_FACTOR * float(force_limit)
     if meet_limits:
         s = dataclasses.replace(s, limits=(params, field_, float(force_limit), saturation, duration))

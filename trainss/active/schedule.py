@@ -40,6 +40,8 @@ from .hinf import GeneralizedPlant, hinf_norm, hinf_synthesis
 from .layout import DESIGN_SCALE, Layout, Weights
 from .loops import Hardware, LoopPlant, PlantPolynomial, applied, decays, discretise, loop_plant
 from .lqg import lqg_gains, noise_intensity, observer_controller, require_reachable, sampled_lqg_gains
+from .mixsyn import MixsynWeights, augmented_plant, check_regular
+from .reduction import balanced_truncation
 from .statistics import crest_factor, loop_statistics
 
 __all__ = ["Schedule"]
@@ -66,6 +68,8 @@ class Setting:
     analysis_plant: PlantPolynomial  # SI, with the comfort cars' W_d-weighted floor accelerations (statistics)
     fixed: tuple | None = None  # a fixed-structure controller (scaled units), for the "constant" rule
     limits: tuple | None = None  # (params, field, force limit N, saturation N, peak duration s): meet them per speed
+    mixsyn: MixsynWeights | None = None  # H-infinity: mixed-sensitivity weights instead of the LQG's
+    controller_order: int | None = None  # H-infinity: each controller cut to this order
 
     def design_model(self, U: float, weights: Weights | None = None) -> DesignModel:
         return design_model(self.design_plant(U), self.disturbance, U, self.lowest, self.layout,
@@ -98,20 +102,23 @@ def plant_builder(family: SpeedModel, layout: Layout, hardware: Hardware, *, wei
 
 
 def setting(method: str, family: SpeedModel, layout: Layout, weights: Weights, hardware: Hardware,
-            disturbance: Disturbance, lowest: float, span: float) -> Setting:
+            disturbance: Disturbance, lowest: float, span: float, mixsyn: MixsynWeights | None = None,
+            controller_order: int | None = None) -> Setting:
     """The setting of a design over speeds up to about ``span`` (the plant polynomial's nodes)."""
     # a continuous loop takes the delay as its Pade approximant; a sampled LQG design takes it exactly, and a
     # sampled H-infinity design (continuous synthesis) adds the hold's half-period to it
     sampled, delay, dt = hardware.sampled, hardware.delay_s, hardware.dt
     design_delay = (delay + 0.5 * dt if method == "hinf" else 0.0) if dt is not None else delay
-    design = PlantPolynomial.from_builder(plant_builder(family, layout, hardware, weighted=method == "hinf",
+    # a mixed-sensitivity design's plant is from the commands to the measurements: no W_d filters in it
+    weighted = method == "hinf" and mixsyn is None
+    design = PlantPolynomial.from_builder(plant_builder(family, layout, hardware, weighted=weighted,
                                                         scale=DESIGN_SCALE, delay_s=design_delay), span)
     loop, analysis = (PlantPolynomial.from_builder(plant_builder(family, layout, hardware, weighted=weighted,
                                                                  delay_s=0.0 if sampled else delay), span)
                       for weighted in (False, True))
     return Setting(method=method, family=family, layout=layout, weights=weights, hardware=hardware,
                    disturbance=disturbance, lowest=lowest, design_plant=design, loop_plant_polynomial=loop,
-                   analysis_plant=analysis)
+                   analysis_plant=analysis, mixsyn=mixsyn, controller_order=controller_order)
 
 
 def generalized_plant(model: DesignModel, layout: Layout, sigma: float) -> GeneralizedPlant:
@@ -122,6 +129,49 @@ def generalized_plant(model: DesignModel, layout: Layout, sigma: float) -> Gener
                             D21=np.hstack([np.zeros((n_y, model.G.shape[1])),
                                            np.diag(np.sqrt(noise_intensity(layout)))]),
                             D22=model.D_m)
+
+
+def hinf_problem(s: Setting, model: DesignModel, U: float) -> tuple[GeneralizedPlant, float]:
+    """The H-infinity problem at U and the sign taking its measurement to the loop's.
+
+    Mixed sensitivity sees e = -y (no reference), so its controller's input
+    matrix changes sign in the loop.
+    """
+    if s.mixsyn is None:
+        return generalized_plant(model, s.layout, s.weights.sigma), 1.0
+    n = model.n_plant
+    problem = augmented_plant(model.A[:n, :n], model.B_u[:n], model.C_m[:, :n], model.D_m, s.mixsyn,
+                              s.weights.sigma)
+    check_regular(problem, f"at U = {U:g} m/s")
+    return problem, -1.0
+
+
+def hinf_order(s: Setting, U: float) -> int:
+    """The full H-infinity controller's order at U (the generalized plant's states)."""
+    return hinf_problem(s, s.design_model(U), U)[0].A.shape[0]
+
+
+def _reduced(s: Setting, problem: GeneralizedPlant, controller: tuple, achieved: float, U: float):
+    """The controller (A_k, B_k, C_k, problem's frame, unshifted) cut to ``s.controller_order``, and the report."""
+    assert s.controller_order is not None  # asked for by design_active
+    sigma, n = s.weights.sigma, controller[0].shape[0]
+    cut = balanced_truncation(*controller, s.controller_order, "controller_order")
+    (A_s, B_s, C_s), (A_r, B_r, C_r) = cut.stable, cut.stable_reduced
+    error = (hinf_norm(scipy.linalg.block_diag(A_s, A_r), np.vstack([B_s, B_r]), np.hstack([C_s, -C_r]))[0]
+             if A_s.size else 0.0)
+    loop = problem.closed_loop((cut.A + sigma * np.eye(cut.A.shape[0]), cut.B, cut.C))
+    rates = eigensystem(loop[0]) - sigma
+    if not decays(rates):
+        raise InputError(f"controller_order = {s.controller_order}: the reduced H-infinity controller's closed loop "
+                         f"at U = {U:g} m/s is unstable (largest Re(s) {float(np.max(rates.real)):.3g} 1/s); allowed: "
+                         f"an order up to the full {n} that keeps it stable")
+    # in SI: the controller's gain is force / length times the design's
+    si = DESIGN_SCALE.force / DESIGN_SCALE.length
+    report = {"full_order": n, "order": cut.A.shape[0], "unstable_kept": cut.unstable,
+              "hankel_singular_values": (si * cut.hsv).tolist(), "error_bound": si * cut.tail_bound,
+              "error_norm": si * error, "achieved_norm_full": achieved, "achieved_norm": hinf_norm(*loop)[0],
+              "max_real_part_per_s": float(np.max(rates.real))}
+    return (cut.A, cut.B, cut.C), report
 
 
 def to_si(controller: tuple) -> tuple:
@@ -184,10 +234,11 @@ def _designed(s: Setting, U: float):
         if s.method == "lqg":
             return _limited_lqg(s, U) if s.limits is not None else (_lqg_at(s, U, s.weights)[0], 1.0)
         K, L = lqg_gains(model, s.layout, s.weights)
-        generalized = generalized_plant(model, s.layout, s.weights.sigma)
+        generalized, sign = hinf_problem(s, model, U)
         # the LQG loop (stabilizing for the shifted plant too) gives a gamma known to be reachable
         A_k, B_k, C_k, _ = observer_controller(model.A, model.B_u, model.C_m, model.D_m, K, L)
-        start = hinf_norm(*generalized.closed_loop((A_k + s.weights.sigma * np.eye(A_k.shape[0]), B_k, C_k)))[0]
+        start = hinf_norm(*generalized.closed_loop((A_k + s.weights.sigma * np.eye(A_k.shape[0]), sign * B_k,
+                                                    C_k)))[0]
         solution = hinf_synthesis(generalized, 1.01 * start, f"at U = {U:g} m/s")
     except InputError:
         raise
@@ -196,13 +247,16 @@ def _designed(s: Setting, U: float):
         raise InputError(f"params: the design's Riccati equations at U = {U:g} m/s have no accurate solution for "
                          f"this train and these weights (scipy: {str(exc).split(';')[0]}); the entries of its state "
                          f"matrix span {magnitudes.max() / magnitudes.min():.1e} in magnitude") from None
-    A_k = solution.A_k - s.weights.sigma * np.eye(solution.A_k.shape[0])
-    controller = (A_k, solution.B_k, solution.C_k, np.zeros((solution.C_k.shape[0], solution.B_k.shape[1])))
+    info = {"gamma_optimal": solution.gamma_opt, "gamma": solution.gamma, "achieved_norm": solution.achieved,
+            "lqg_norm": start, "bracket": solution.bracket, "riccati_tests": solution.steps,
+            "weights": "bryson" if s.mixsyn is None else {"mixsyn": s.mixsyn.to_dict()}}
+    A_k, B_k, C_k = solution.A_k - s.weights.sigma * np.eye(solution.A_k.shape[0]), solution.B_k, solution.C_k
+    if s.controller_order is not None:
+        (A_k, B_k, C_k), info["reduction"] = _reduced(s, generalized, (A_k, B_k, C_k), solution.achieved, U)
+    controller = (A_k, sign * B_k, C_k, np.zeros((C_k.shape[0], B_k.shape[1])))
     if (dt := s.hardware.dt) is not None:  # sampled
         A_d, B_d = _zoh_controller(controller, dt)
         controller = (A_d, B_d) + controller[2:]
-    info = {"gamma_optimal": solution.gamma_opt, "gamma": solution.gamma, "achieved_norm": solution.achieved,
-            "lqg_norm": start, "bracket": solution.bracket, "riccati_tests": solution.steps}
     return controller + (info,), 1.0
 
 
