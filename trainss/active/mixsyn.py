@@ -46,7 +46,8 @@ def _matrices(name: str, weight: Any) -> tuple[np.ndarray, np.ndarray, np.ndarra
     if weight.dt not in (0, None):
         raise InputError(f"MixsynWeights.{name} has dt = {weight.dt!r}; allowed: continuous time (dt = 0)")
     system = control.ss(weight)
-    return tuple(np.atleast_2d(np.asarray(m, dtype=float)) for m in (system.A, system.B, system.C, system.D))
+    a, b, c, d = (np.atleast_2d(np.asarray(m, dtype=float)) for m in (system.A, system.B, system.C, system.D))
+    return a, b, c, d
 
 
 @dataclass(frozen=True)

@@ -155,7 +155,8 @@ def _reduced(s: Setting, problem: GeneralizedPlant, controller: tuple, achieved:
     """The controller (A_k, B_k, C_k, problem's frame, unshifted) cut to ``s.controller_order``, and the report."""
     assert s.controller_order is not None  # asked for by design_active
     sigma, n = s.weights.sigma, controller[0].shape[0]
-    cut = balanced_truncation(*controller, s.controller_order, "controller_order")
+    A_k, B_k, C_k = controller
+    cut = balanced_truncation(A_k, B_k, C_k, s.controller_order, "controller_order")
     (A_s, B_s, C_s), (A_r, B_r, C_r) = cut.stable, cut.stable_reduced
     error = (hinf_norm(scipy.linalg.block_diag(A_s, A_r), np.vstack([B_s, B_r]), np.hstack([C_s, -C_r]))[0]
              if A_s.size else 0.0)
