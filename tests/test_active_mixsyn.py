@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 from active_routes import hinf_closed_loop
 
-from trainss import MixsynWeights, design_active, preset
+from trainss import design_active, preset
+from trainss.active import MixsynWeights
 from trainss.active.hinf import hinf_norm
 from trainss.active.mixsyn import augmented_plant
 from trainss.active.reduction import balanced_truncation

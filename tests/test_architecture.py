@@ -272,6 +272,7 @@ OTHER_EIGENPROBLEMS = {  # not the state matrix of a system
     ("active", "_delay_margin"): "the loop transfer L(jw)'s eigenvalues, where an equal delay destabilises",
     ("active", "_delay_margin.moduli"): "the loop transfer L(jw)'s eigenvalues, where an equal delay destabilises",
     ("active", "_factor"): "the field's Hermitian cross-spectral matrix, factored (the skyhook tuner's)",
+    ("active", "_gramian_factor"): "a controller's Gramian, factored for its balanced truncation",
     ("active", "_inverse_sqrt"): "D12' D12 and D21 D21', the H-infinity problem's normalisation",
     ("active", "_central"): "rho(X Y), the H-infinity coupling condition",
     ("active", "_stabilizing_riccati"): "the Riccati solution's definiteness",

@@ -8,7 +8,7 @@ harness, the figures) stays importable from its module: ``trainss.solvers``,
 ``trainss.statespace``, ``trainss.plots``, ``trainss.harness``, ...
 """
 
-from .active import ActiveDesign, Hardware, MixsynWeights, design_active, simulate_schedule
+from .active import ActiveDesign, Hardware, design_active, simulate_schedule
 from .buffeting import (
     BuffetingForce,
     BuffetingResponse,
@@ -111,7 +111,7 @@ __all__ = [
     # damper design and active suspension
     "damper_problem", "DamperProblem", "design_dampers", "DamperDesign", "verify_design", "Verification",
     "pareto_front", "ParetoFront", "damper_locus", "design_band", "design_active", "ActiveDesign", "Hardware",
-    "MixsynWeights", "simulate_schedule",
+    "simulate_schedule",
 ]
 # `critical_speeds` and `CriticalSpeeds` (imported above) are the first names of `resonance_speeds` and
 # `ResonanceSpeeds`, kept as aliases outside `__all__`: in trainss a critical speed is an onset.

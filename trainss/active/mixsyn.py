@@ -52,7 +52,7 @@ def _matrices(name: str, weight: Any) -> tuple[np.ndarray, np.ndarray, np.ndarra
 
 @dataclass(frozen=True)
 class MixsynWeights:
-    """Mixed-sensitivity weights of an H-infinity design (python-control's ``mixsyn``).
+    """Mixed-sensitivity (S/KS/T) weights of an H-infinity design.
 
     Parameters
     ----------
@@ -96,16 +96,62 @@ class MixsynWeights:
                              "proper: the H-infinity synthesis needs D11 = 0)")
 
     def matrices(self) -> dict:
-        """The weights' (a, b, c, d), None where omitted."""
+        """The weights' state-space matrices.
+
+        Returns
+        -------
+        dict
+            ``{"W1": (a, b, c, d), "W2": ..., "W3": ...}``, None where omitted.
+
+        Examples
+        --------
+        >>> import control
+        >>> from trainss.active import MixsynWeights
+        >>> w = MixsynWeights(W1=control.tf([1.0], [1.0, 6.0]), W2=control.tf([0.1], [1.0]))
+        >>> w.matrices()["W1"][0], w.matrices()["W3"]
+        (array([[-6.]]), None)
+        """
         return {name: _matrices(name, getattr(self, name)) for name in _NAMES}
 
     def states(self, n_y: int, n_u: int) -> int:
-        """The augmented plant's weight states with ``n_y`` measurements and ``n_u`` commands."""
+        """The number of weight states in the augmented plant.
+
+        Parameters
+        ----------
+        n_y : int
+            Measurements (W1 and W3 are applied to each).
+        n_u : int
+            Commands (W2 is applied to each).
+
+        Returns
+        -------
+        int
+
+        Examples
+        --------
+        >>> import control
+        >>> from trainss.active import MixsynWeights
+        >>> MixsynWeights(W1=control.tf([1.0], [1.0, 6.0]), W2=control.tf([0.1], [1.0])).states(6, 2)
+        6
+        """
         counts = {name: 0 if m is None else m[0].shape[0] for name, m in self.matrices().items()}
         return (counts["W1"] + counts["W3"]) * n_y + counts["W2"] * n_u
 
     def to_dict(self) -> dict:
-        """Each weight's numerator and denominator (descending powers of s), None where omitted."""
+        """Each weight's numerator and denominator.
+
+        Returns
+        -------
+        dict
+            ``{"W1": {"num": [...], "den": [...]}, ...}``, None where omitted.
+
+        Examples
+        --------
+        >>> import control
+        >>> from trainss.active import MixsynWeights
+        >>> MixsynWeights(W2=control.tf([0.1], [1.0])).to_dict()
+        {'W1': None, 'W2': {'num': [0.1], 'den': [1.0]}, 'W3': None}
+        """
         out: dict = {}
         for name in _NAMES:
             weight = getattr(self, name)

@@ -44,7 +44,7 @@ class Reduced:
     stable_reduced: tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
-def _factor(gramian: np.ndarray) -> np.ndarray:
+def _gramian_factor(gramian: np.ndarray) -> np.ndarray:
     """L with L L' = the Gramian (its negative rounding dropped)."""
     values, vectors = np.linalg.eigh(0.5 * (gramian + gramian.T))
     return vectors * np.sqrt(np.clip(values, 0.0, None))[None, :]
@@ -79,7 +79,7 @@ def balanced_truncation(A: np.ndarray, B: np.ndarray, C: np.ndarray, order: int,
                          f"controller has {n} states, {n_u} of them unstable and kept whole)")
     P = scipy.linalg.solve_continuous_lyapunov(A_s, -B_s @ B_s.T)
     Q = scipy.linalg.solve_continuous_lyapunov(A_s.T, -C_s.T @ C_s)
-    L_p, L_q = _factor(P), _factor(Q)
+    L_p, L_q = _gramian_factor(P), _gramian_factor(Q)
     U, hsv, Vt = np.linalg.svd(L_q.T @ L_p)
     # states of (numerically) zero Hankel value are neither reached nor seen: dropping them costs nothing
     carried = int(np.sum(hsv > _HSV_RTOL * max(float(hsv.max(initial=0.0)), np.finfo(float).tiny)))
