@@ -222,3 +222,21 @@ def test_balanced_truncation_agrees_with_control_balred():
     np.testing.assert_allclose(_response(cut.A, cut.B, cut.C, 0),
                                _response(*(np.asarray(m) for m in (theirs.A, theirs.B, theirs.C, theirs.D))),
                                rtol=1e-6, atol=1e-9)
+
+
+def test_the_cli_takes_mixsyn_weights_and_a_controller_order(capsys):
+    import json
+
+    from trainss.cli import main
+
+    argv = ["design-active", "--set", "n_cars=1", "--speeds", "100:100:1", "--critical-scan-max", "150",
+            "--method", "hinf", "--mixsyn-w1", "1,0.3", "--mixsyn-w2", "1", "--controller-order", "6", "--json"]
+    assert main(argv) == 0
+    info = json.loads(capsys.readouterr().out)["schedule"]["hinf"][0]
+    assert info["weights"]["mixsyn"]["W2"] == {"num": [1.0], "den": [1.0]} and info["weights"]["mixsyn"]["W3"] is None
+    assert info["reduction"]["full_order"] == 10 and info["reduction"]["order"] == 6
+    assert info["reduction"]["error_norm"] <= info["reduction"]["error_bound"]
+    assert main(argv[:-3] + ["--controller-order", "11"]) == 2
+    assert "controller_order = 11 is out of range; allowed range: integers 1..10" in capsys.readouterr().err
+    assert main(argv[:9] + ["--mixsyn-w1", "1,0"]) == 2
+    assert "--mixsyn-w1 '1,0' is not K or K,F_HZ (F_HZ > 0)" in capsys.readouterr().err

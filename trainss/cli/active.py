@@ -6,9 +6,10 @@ import argparse
 import math
 import sys
 
+import control
 import numpy as np
 
-from ..active import METHODS, Hardware, design_active
+from ..active import METHODS, Hardware, MixsynWeights, design_active
 from ..active.export import save_controller
 from ..buffeting import BuffetingForce
 from ._common import Command, UsageError, add_train_arguments, parse_range, print_json, train_from_args
@@ -37,6 +38,27 @@ def _pairs(text: str | None, option: str) -> dict | None:
         if not sep:
             raise UsageError(f"{option} {text!r}: {item!r} is not KEY=NUMBER")
     return out
+
+
+def _weight(text: str | None, option: str) -> control.TransferFunction | None:
+    """``K`` as the constant K, ``K,F_HZ`` as the low-pass K / (1 + s / (2 pi F_HZ))."""
+    if text is None:
+        return None
+    try:
+        numbers = [float(t) for t in text.split(",")]
+    except ValueError:
+        raise UsageError(f"{option} {text!r} is not K or K,F_HZ (numbers)") from None
+    if len(numbers) == 1:
+        return control.tf([numbers[0]], [1.0])
+    if len(numbers) == 2 and numbers[1] > 0:
+        return control.tf([numbers[0]], [1.0 / (2 * math.pi * numbers[1]), 1.0])
+    raise UsageError(f"{option} {text!r} is not K or K,F_HZ (F_HZ > 0)")
+
+
+def _mixsyn(args: argparse.Namespace) -> MixsynWeights | None:
+    weights = {name: _weight(getattr(args, f"mixsyn_{name.lower()}"), f"--mixsyn-{name.lower()}")
+               for name in ("W1", "W2", "W3")}
+    return None if all(w is None for w in weights.values()) else MixsynWeights(**weights)
 
 
 def _add(parser: argparse.ArgumentParser) -> None:
@@ -82,6 +104,14 @@ def _add(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--uncertainty", metavar="FIELD=SPREAD,...",
                         help="relative half-ranges of train fields for the robust-stability check, e.g. "
                              "rho_car=0.1,k_f=0.2,C_N=0.3")
+    for name, on in (("w1", "S, the sensitivity at the measurements (strictly proper: K,F_HZ)"),
+                     ("w2", "K S, the commands (a nonzero constant K makes the problem regular)"),
+                     ("w3", "T, the complementary sensitivity")):
+        parser.add_argument(f"--mixsyn-{name}", metavar="K[,F_HZ]",
+                            help=f"H-infinity on mixed-sensitivity weights: the weight on {on}, the constant K or "
+                                 "the low-pass K / (1 + s / (2 pi F_HZ)), design units (mm, mm/s, mm/s^2; kN)")
+    parser.add_argument("--controller-order", type=int, metavar="N",
+                        help="H-infinity: cut each controller to N states by balanced truncation (default: not cut)")
     parser.add_argument("--meet-limits", action="store_true",
                         help="LQG: weigh the force more where a speed would break the force RMS limit or the "
                              "saturation (default: check and report the limits)")
@@ -128,7 +158,8 @@ def _run(args: argparse.Namespace) -> int:
                            check_step=args.check_step, critical_scan_max=args.critical_scan_max,
                            sensor_noise=_pairs(args.sensor_noise, "--sensor-noise"), hardware=hardware,
                            stroke_limit=args.stroke_limit, uncertainty=_pairs(args.uncertainty, "--uncertainty"),
-                           meet_limits=args.meet_limits)
+                           meet_limits=args.meet_limits, hinf_weights=_mixsyn(args),
+                           controller_order=args.controller_order)
     data = design.to_dict()
     worst = data["closed_loop"]
     failures = []
@@ -181,6 +212,12 @@ def _run(args: argparse.Namespace) -> int:
                   f"gain {_db(np.min(r.values(at, 'gain_margin_db')))}, "
                   f"phase {np.min(r.values(at, 'phase_margin_deg')):.1f} deg, delay "
                   f"{np.min(r.values(at, 'delay_margin_s')) * 1e3:.3g} ms")
+    for U, info in zip(design.schedule_speeds_mps, data["schedule"].get("hinf", [])):
+        cut = info.get("reduction")
+        if cut is not None:
+            print(f"H-infinity controller at {U:g} m/s: order {cut['full_order']} -> {cut['order']}, "
+                  f"||K - K_r||_inf {cut['error_norm']:.3g} (bound {cut['error_bound']:.3g}) N per SI unit, "
+                  f"||T_zw||_inf {cut['achieved_norm_full']:.4g} -> {cut['achieved_norm']:.4g}")
     if design.certificate is not None:
         c = design.certificate
         print(f"stability between check speeds: {'proved' if c.certified else 'NOT proved'} over "
