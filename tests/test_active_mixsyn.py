@@ -107,6 +107,11 @@ def test_s_and_ks_are_below_gamma_over_their_weights(mixsyn_design):
     w1, w2 = (np.abs(control.frequency_response(w, OMEGA).magnitude).ravel() for w in (W1, W2))
     assert np.all(s_max <= gamma / w1 * (1 + 1e-6))
     assert np.all(ks_max <= gamma / w2 * (1 + 1e-6))
+    # six measurements and two commands: G K has rank 2, so S keeps a unit singular value at every frequency
+    # and no controller gets below max |W1|, which the bisected optimum reaches
+    assert np.all(s_max >= 1 - 1e-9)
+    optimum = mixsyn_design.schedule.designs[0][4]["gamma_optimal"]
+    assert np.max(w1) * (1 - 1e-6) <= optimum <= np.max(w1) * (1 + 1e-3)
 
 
 def test_a_mixsyn_design_of_two_cars_with_the_sigma_shift_is_stable():
