@@ -63,7 +63,8 @@ def mixsyn_design():
 
 @pytest.fixture(scope="module")
 def reduced_designs():
-    return {order: design_active(ONE_CAR, speeds=[U], controller_order=order, **QUICK) for order in (4, 12, 26)}
+    # 26 states, 6 of them (the W_d filters') of zero Hankel singular value: 20 is the smallest exact order
+    return {order: design_active(ONE_CAR, speeds=[U], controller_order=order, **QUICK) for order in (4, 12, 20, 26)}
 
 
 def test_the_augmented_plant_is_control_augw_s():
@@ -150,7 +151,7 @@ def test_the_reduced_controller_error_is_within_twice_the_dropped_hankel_values(
             assert r["error_bound"] == pytest.approx(2 * np.sum(hsv[r["order"] - r["unstable_kept"]:]), rel=1e-12)
             # a theorem; rounding adds a floor far below the largest Hankel value
             assert r["error_norm"] <= r["error_bound"] * (1 + 1e-6) + 1e-12 * hsv[0], order
-            assert r["order"] <= order and r["full_order"] == 26
+            assert r["order"] == order and r["full_order"] == 26
 
 
 def test_the_reduction_bound_holds_on_a_random_controller_with_an_unstable_part():
@@ -178,16 +179,22 @@ def test_the_reduction_bound_holds_on_a_random_controller_with_an_unstable_part(
         balanced_truncation(A, B, C, 1)
 
 
-def test_reducing_to_the_full_order_changes_nothing(reduced_designs):
+def test_reducing_to_the_full_order_or_dropping_only_zero_hankel_values_changes_nothing(reduced_designs):
     full = design_active(ONE_CAR, speeds=[U], **QUICK)
-    d = reduced_designs[26]
-    for speed in d.schedule.speeds_mps:
-        K_full, K_cut = (np.asarray(control.frequency_response(x.controller(float(speed)), OMEGA).complex)
-                         for x in (full, d))
-        np.testing.assert_allclose(K_cut, K_full, rtol=1e-6, atol=1e-9 * np.max(np.abs(K_full)))
-    info = d.schedule.designs[0][4]["reduction"]
-    assert info["achieved_norm"] == pytest.approx(info["achieved_norm_full"], rel=1e-7)
-    np.testing.assert_allclose(d.wd_ratio, full.wd_ratio, rtol=1e-6)
+    for order in (20, 26):
+        d = reduced_designs[order]
+        for speed in d.schedule.speeds_mps:
+            K_full, K_cut = (np.asarray(control.frequency_response(x.controller(float(speed)), OMEGA).complex)
+                             for x in (full, d))
+            np.testing.assert_allclose(K_cut, K_full, rtol=1e-6, atol=1e-9 * np.max(np.abs(K_full)))
+        info = d.schedule.designs[0][4]["reduction"]
+        assert info["order"] == order
+        assert info["achieved_norm"] == pytest.approx(info["achieved_norm_full"], rel=1e-7)
+        np.testing.assert_allclose(d.wd_ratio, full.wd_ratio, rtol=1e-6)
+    # between them the states left would have zero Hankel value: they cannot be balanced
+    with pytest.raises(InputError, match=r"controller_order = 23 is out of range; allowed range: integers 1\.\.20 "
+                                         r"or 26 \(the controller's stable part has 6 states of zero Hankel"):
+        design_active(ONE_CAR, speeds=[U], controller_order=23, **QUICK)
 
 
 def test_a_reduced_design_is_stable_and_its_norm_is_independently_computed(reduced_designs):

@@ -12,7 +12,9 @@ every speed of a grid (`trainss.active.schedule` for the rules between them):
   Kalman filter (predictor, when sampled) on the measurements;
 - ``method="hinf"``: H-infinity synthesis by a verified gamma-bisection
   (`trainss.active.hinf`) on the W_d-weighted floor accelerations, the
-  strokes and the commands;
+  strokes and the commands, or on mixed-sensitivity weights
+  (`trainss.active.mixsyn`), its controller optionally reduced
+  (`trainss.active.reduction`);
 - ``method="skyhook"``: fixed-structure skyhook gains with a roll-off,
   tuned over the speed range by IPOPT (`trainss.active.tuning`).
 
@@ -658,9 +660,10 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
     controller_order : int, optional
         H-infinity only: cut each schedule speed's controller to this order
         (1 to its full order) by balanced truncation of its stable part
-        (`trainss.active.reduction`; the unstable part kept whole). A
-        reduced controller whose closed loop is unstable at its schedule
-        speed is refused. Full and reduced order, the Hankel singular
+        (`trainss.active.reduction`; the unstable part kept whole; an order
+        above the states of nonzero Hankel singular value, short of the
+        full one, is refused). A reduced controller whose closed loop is
+        unstable at its schedule speed is refused. Full and reduced order, the Hankel singular
         values, the bound 2 sum(dropped) and the measured ||K - K_r||_inf
         (SI: N per m, m/s, m/s^2 measured) and the closed loop's norm with
         each controller are in ``schedule.to_dict()["hinf"]`` (default:

@@ -68,8 +68,10 @@ def split(A: np.ndarray, B: np.ndarray, C: np.ndarray):
 def balanced_truncation(A: np.ndarray, B: np.ndarray, C: np.ndarray, order: int, name: str = "order") -> Reduced:
     """The controller (A, B, C) cut to ``order`` states; its unstable part kept whole.
 
-    ``name`` names the order in the error raised when it is below the
-    unstable part's size or above the controller's.
+    At the full order the controller is returned as it is. ``name`` names
+    the order in the error raised when it is below the unstable part's
+    size, above the controller's, or above the states that can be balanced
+    (those of nonzero Hankel singular value, and the unstable ones).
     """
     n = A.shape[0]
     (A_s, B_s, C_s), (A_u, B_u, C_u) = split(A, B, C)
@@ -81,9 +83,16 @@ def balanced_truncation(A: np.ndarray, B: np.ndarray, C: np.ndarray, order: int,
     Q = scipy.linalg.solve_continuous_lyapunov(A_s.T, -C_s.T @ C_s)
     L_p, L_q = _gramian_factor(P), _gramian_factor(Q)
     U, hsv, Vt = np.linalg.svd(L_q.T @ L_p)
-    # states of (numerically) zero Hankel value are neither reached nor seen: dropping them costs nothing
+    if order == n:
+        return Reduced(A=A, B=B, C=C, hsv=hsv, unstable=n_u, tail_bound=0.0, stable=(A_s, B_s, C_s),
+                       stable_reduced=(A_s, B_s, C_s))
+    # states of (numerically) zero Hankel value are neither reached nor seen, and cannot be balanced
     carried = int(np.sum(hsv > _HSV_RTOL * max(float(hsv.max(initial=0.0)), np.finfo(float).tiny)))
-    r = min(order - n_u, carried)
+    r = order - n_u
+    if r > carried:
+        raise InputError(f"{name} = {order!r} is out of range; allowed range: integers {max(n_u, 1)}..{n_u + carried} "
+                         f"or {n} (the controller's stable part has {A_s.shape[0] - carried} states of zero Hankel "
+                         "singular value, which cannot be balanced; the full order keeps the controller as it is)")
     scale = hsv[:r] ** -0.5
     T_r = L_p @ Vt[:r].T * scale[None, :]
     T_l = (U[:, :r] * scale[None, :]).T @ L_q.T
