@@ -207,7 +207,8 @@ def test_a_reduced_design_is_stable_and_its_norm_is_independently_computed(reduc
         A, B, C = (np.asarray(m) for m in (loop.A, loop.B, loop.C))
         norm = float(control.linfnorm(loop)[0]) if HAS_SLYCOT else hinf_norm(A, B, C)[0]
         assert norm == pytest.approx(r["achieved_norm"], rel=1e-5)
-        assert r["achieved_norm_full"] <= r["achieved_norm"] <= 1.01 * r["achieved_norm_full"]
+        # no controller beats the bisected optimum (to its tolerance); this one comes within 1 % of the full one
+        assert design[4]["gamma_optimal"] * (1 - 2e-4) <= r["achieved_norm"] <= 1.01 * r["achieved_norm_full"]
         assert r["max_real_part_per_s"] < -d.sigma
 
 

@@ -663,11 +663,11 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
         (`trainss.active.reduction`; the unstable part kept whole; an order
         above the states of nonzero Hankel singular value, short of the
         full one, is refused). A reduced controller whose closed loop is
-        unstable at its schedule speed is refused. Full and reduced order, the Hankel singular
-        values, the bound 2 sum(dropped) and the measured ||K - K_r||_inf
-        (SI: N per m, m/s, m/s^2 measured) and the closed loop's norm with
-        each controller are in ``schedule.to_dict()["hinf"]`` (default:
-        not reduced).
+        unstable at its schedule speed is refused. The full and reduced
+        order, the Hankel singular values, the bound 2 sum(dropped) and the
+        measured ||K - K_r||_inf (SI: N per m, m/s, m/s^2 measured) and the
+        closed loop's norm with each controller are in
+        ``schedule.to_dict()["hinf"]`` (default: not reduced).
 
     Returns
     -------
