@@ -8,6 +8,7 @@ against the balanced-truncation bound 2 sum(dropped Hankel singular values).
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
 
 import control
@@ -64,7 +65,7 @@ def mixsyn_design():
 @pytest.fixture(scope="module")
 def reduced_designs():
     # 26 states, 6 of them (the W_d filters') of zero Hankel singular value: 20 is the smallest exact order
-    return {order: design_active(ONE_CAR, speeds=[U], controller_order=order, **QUICK) for order in (4, 12, 20, 26)}
+    return {order: design_active(ONE_CAR, speeds=[U], controller_order=order, **QUICK) for order in (4, 6, 12, 20, 26)}
 
 
 def test_the_augmented_plant_is_control_augw_s():
@@ -210,6 +211,9 @@ def test_a_reduced_design_is_stable_and_its_norm_is_independently_computed(reduc
         # no controller beats the bisected optimum (to its tolerance); this one comes within 1 % of the full one
         assert design[4]["gamma_optimal"] * (1 - 2e-4) <= r["achieved_norm"] <= 1.01 * r["achieved_norm_full"]
         assert r["max_real_part_per_s"] < -d.sigma
+    # cut to 6 states the loop stays stable but not left of -sigma: its shifted norm is reported unbounded
+    r = reduced_designs[6].schedule.designs[0][4]["reduction"]
+    assert -reduced_designs[6].sigma < r["max_real_part_per_s"] < 0 and r["achieved_norm"] == np.inf
 
 
 def test_controller_order_is_checked_before_any_work():
@@ -253,3 +257,17 @@ def test_the_cli_takes_mixsyn_weights_and_a_controller_order(capsys):
     assert "controller_order = 11 is out of range; allowed range: integers 1..10" in capsys.readouterr().err
     assert main(argv[:9] + ["--mixsyn-w1", "1,0"]) == 2
     assert "--mixsyn-w1 '1,0' is not K or K,F_HZ (F_HZ > 0)" in capsys.readouterr().err
+
+
+def test_a_reduced_controller_that_destabilises_its_loop_is_refused(monkeypatch):
+    from trainss.active import schedule
+
+    def destabilising(*args, **kwargs):
+        cut = balanced_truncation(*args, **kwargs)
+        # the reduced controller with its feedback's sign turned: a loop the check must catch
+        return dataclasses.replace(cut, B=-10 * cut.B)
+
+    monkeypatch.setattr(schedule, "balanced_truncation", destabilising)
+    with pytest.raises(InputError, match=r"controller_order = 12: the reduced H-infinity controller's closed loop at "
+                                         r"U = 100 m/s is unstable \(largest Re\(s\) [0-9.e+-]+ 1/s\)"):
+        design_active(ONE_CAR, speeds=[U], controller_order=12, **QUICK)
