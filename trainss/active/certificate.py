@@ -31,19 +31,27 @@ rho(M^-1 R) < 1 (Perron-Frobenius). So that test is a proof, not a sample,
 that no eigenvalue of the loop at any speed of [U, U + delta] is unstable, up
 to the rounding of the eigen-solve (W V = I to it). The march takes the
 largest delta that passes, halved from twice the last certified step (or
-from the piece's end), and reports where none does.
+from the piece's end), and reports where none does. The bound only grows with
+delta, so a node that fails at delta = 0 (its eigenvectors too ill-conditioned
+for the rounding of W X V to be bounded below its margins, though every
+eigenvalue decays) fails at once, and is reported as such: a finer schedule
+gives the same basis there. The pieces are marched on threads (each its own
+eigen-solves), and a piece whose matrix is bit for bit that of a piece an
+earlier certificate marched (a schedule refined elsewhere) keeps its outcome.
 """
 
 from __future__ import annotations
 
+import hashlib
 import itertools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
 from numpy.polynomial import chebyshev
 
+from .._threads import thread_map
 from ..errors import RunError
 from .loops import delay_split
 from .schedule import Schedule, table_speeds
@@ -57,6 +65,7 @@ _MIN_STEP = 1e-6   # m/s: below it an interval is reported as not certified
 _MAX_NODES = 20000
 _FAST_RANGE = (0.2, 0.8)  # the sampled loop's fast cluster is split off in the widest gap of |z| here
 _CIRCLE_POINTS = 512
+_POWER_STEPS = 8
 
 
 @dataclass(frozen=True)
@@ -70,11 +79,16 @@ class Certificate:
     certified : bool
         True when every speed of the range is covered by a passed test.
     nodes : int
-        Eigen-solves the march took.
+        Eigen-solves the march took (a piece kept from an earlier
+        certificate counts those it took there).
     failed_mps : list of tuple
         Intervals that could not be certified (empty when ``certified``).
     smallest_step_mps : float
         The shortest certified interval.
+    ill_conditioned_mps : list of tuple
+        Those of ``failed_mps`` that start at a speed where the loop's
+        eigenvectors are too ill-conditioned for the test at any step (every
+        eigenvalue decaying there): a finer schedule does not help there.
 
     Examples
     --------
@@ -88,6 +102,9 @@ class Certificate:
     nodes: int
     failed_mps: list
     smallest_step_mps: float
+    ill_conditioned_mps: list = field(default_factory=list)
+    # each marched piece's outcome by the fingerprint of its matrix, for a later certificate to reuse
+    outcomes: dict = field(default_factory=dict, repr=False, compare=False)
 
     def to_dict(self) -> dict:
         """JSON-ready summary.
@@ -99,7 +116,8 @@ class Certificate:
         [[390.0, 400.0]]
         """
         return {"range_mps": list(self.range_mps), "certified": self.certified, "nodes": self.nodes,
-                "failed_mps": [list(f) for f in self.failed_mps], "smallest_step_mps": self.smallest_step_mps}
+                "failed_mps": [list(f) for f in self.failed_mps], "smallest_step_mps": self.smallest_step_mps,
+                "ill_conditioned_mps": [list(f) for f in self.ill_conditioned_mps]}
 
 
 def _pieces(schedule: Schedule, lo: float, hi: float) -> np.ndarray:
@@ -165,9 +183,11 @@ class _Piece:
         shape = values.shape[1:]
         self.coefficients = chebyshev.chebfit(nodes, values.reshape(degree + 1, -1), degree).reshape((degree + 1,)
                                                                                                     + shape)
+        digest = hashlib.sha1(self.coefficients.tobytes())
         if taylor is not None:  # sampled
             lebesgue = 2 / math.pi * math.log(degree + 1) + 1
             self.error = (1 + lebesgue) * taylor[1] * self.scaling[None, :] / self.scaling[:, None]
+            digest.update(self.error.tobytes())
         else:
             self.error = None
             probe = 0.37
@@ -178,6 +198,7 @@ class _Piece:
                 raise RunError(f"the closed loop's matrix is not a polynomial of degree <= {_CONTINUOUS_DEGREE} in "
                                f"U on [{a:g}, {b:g}] m/s (a sixth speed differs by "
                                f"{np.max(np.abs(direct - fitted)) / scale:.1e}): the certificate does not hold")
+        self.fingerprint = (a, b, digest.hexdigest())
 
     def matrix(self, U: float) -> np.ndarray:
         """X(U) by the piece's own formula (at a nearest-rule switch, the piece's design), balanced."""
@@ -297,48 +318,89 @@ def _below_one(R: np.ndarray) -> bool:
     """rho(R) < 1 for a nonnegative R: a positive d with R d < d exists iff it holds (Perron-Frobenius), so
     that the discs of D^-1 (X + E) D, D = diag(d), have radii below their margins.
 
-    The bounds max_i R_ii <= rho(R) <= max_i sum_j R_ij decide most tests without an eigen-solve."""
+    For any positive x, min_i (R x)_i / x_i <= rho(R) <= max_i (R x)_i / x_i (Collatz-Wielandt): from
+    x = 1 (the row sums) a few steps of the power iteration decide most tests without an eigen-solve."""
     if not R.size:
-        return True
-    if np.max(np.sum(R, axis=1)) < 1.0:
         return True
     if np.max(np.diag(R)) >= 1.0:
         return False
+    x = np.ones(R.shape[0])
+    for _ in range(_POWER_STEPS):
+        y = R @ x
+        ratios = y / x
+        if np.max(ratios) < 1.0:
+            return True
+        if np.min(ratios) >= 1.0:
+            return False
+        # the shift keeps x positive where a row of R is zero; R + c I has R's Perron vector
+        x = y + 1e-3 * np.max(ratios) * x
+        x /= np.max(x)
     return float(np.max(np.abs(np.linalg.eigvals(R)))) < 1.0
 
 
-def certify(schedule: Schedule, lo: float, hi: float) -> Certificate:
-    """March the Gershgorin test from ``lo`` to ``hi`` (m/s) over the schedule's loop."""
-    sampled = schedule.dt is not None
-    pieces = _pieces(schedule, lo, hi)
-    failed, nodes, smallest = [], 0, math.inf
-    for a, b in itertools.pairwise(pieces):
-        if b <= a:
-            continue
-        piece = _Piece(schedule, a, b)
-        U, step = a, b - a
-        while U < b:
-            nodes += 1
-            if nodes > _MAX_NODES:
-                failed.append((U, b))
-                break
-            node = _Node(piece, U, sampled)
-            # from twice the last certified step: the steps change slowly along a piece, and each halving
-            # from the piece's end costs a test
-            delta = min(b - U, 2.0 * step)
-            while node.ok and delta >= _MIN_STEP and not node.passes(U + delta, sampled):
+def _march(piece: _Piece, sampled: bool) -> tuple[list, list, int, float]:
+    """(failed intervals, those failed for the basis, eigen-solves, smallest certified step) on one piece."""
+    a, b = piece.a, piece.b
+    failed: list[tuple[float, float]] = []
+    ill: list[tuple[float, float]] = []
+    nodes, smallest = 0, math.inf
+    U, step = a, b - a
+    while U < b:
+        nodes += 1
+        if nodes > _MAX_NODES:
+            failed.append((U, b))
+            break
+        node = _Node(piece, U, sampled)
+        # from twice the last certified step: the steps change slowly along a piece, and each halving
+        # from the piece's end costs a test
+        delta = min(b - U, 2.0 * step)
+        if node.ok and not node.passes(U + delta, sampled):
+            if not node.passes(U, sampled):   # the bound grows with delta: no step passes
+                decaying = np.abs(node.centres) < 1.0 if sampled else node.centres.real < 0.0
+                if np.all(decaying):
+                    ill.append((U, b))
+                delta = 0.0
+            while delta >= _MIN_STEP and not node.passes(U + delta, sampled):
                 delta *= 0.5
-            if not node.ok or delta < _MIN_STEP:
-                failed.append((U, b))   # the rest of the piece is not certified (its speeds were checked)
-                break
-            else:
-                smallest, step = min(smallest, delta), delta
-            U = b if b - (U + delta) < 1e-12 * max(1.0, b) else U + delta
+        if not node.ok or delta < _MIN_STEP:
+            failed.append((U, b))   # the rest of the piece is not certified (its speeds were checked)
+            break
+        smallest, step = min(smallest, delta), delta
+        U = b if b - (U + delta) < 1e-12 * max(1.0, b) else U + delta
+    return failed, ill, nodes, smallest
+
+
+def _merged(intervals: list) -> list[tuple[float, float]]:
     merged: list[tuple[float, float]] = []
-    for start, end in failed:
+    for start, end in intervals:
         if merged and start <= merged[-1][1] + 1e-9:
             merged[-1] = (merged[-1][0], end)
         else:
             merged.append((start, end))
+    return merged
+
+
+def certify(schedule: Schedule, lo: float, hi: float, earlier: Certificate | None = None) -> Certificate:
+    """March the Gershgorin test from ``lo`` to ``hi`` (m/s) over the schedule's loop.
+
+    ``earlier``: a certificate of the same setting (the schedule before a refinement); its pieces whose
+    matrices are unchanged keep their outcomes.
+    """
+    sampled = schedule.dt is not None
+    pieces = _pieces(schedule, lo, hi)
+    known = {} if earlier is None else earlier.outcomes
+
+    def outcome(bounds: tuple[float, float]) -> tuple[tuple, tuple]:
+        piece = _Piece(schedule, *bounds)
+        found = known.get(piece.fingerprint)
+        return piece.fingerprint, found if found is not None else _march(piece, sampled)
+
+    results = thread_map(outcome, [(a, b) for a, b in itertools.pairwise(pieces) if b > a])
+    failed = [f for _, (piece_failed, _, _, _) in results for f in piece_failed]
+    ill = [f for _, (_, piece_ill, _, _) in results for f in piece_ill]
+    nodes = sum(r[2] for _, r in results)
+    smallest = min((r[3] for _, r in results), default=math.inf)
+    merged = _merged(failed)
     return Certificate(range_mps=(lo, hi), certified=not merged, nodes=nodes, failed_mps=merged,
-                       smallest_step_mps=smallest if math.isfinite(smallest) else 0.0)
+                       smallest_step_mps=smallest if math.isfinite(smallest) else 0.0,
+                       ill_conditioned_mps=_merged(ill), outcomes=dict(results))

@@ -49,6 +49,7 @@ from .._arguments import check_instance, check_paper_car
 from .._checks import increasing_grid, one_of, positive_int, real_points, real_scalar
 from .._critical import eigensystem, is_oscillatory
 from .._limits import MAX_ACTIVE_STATES, MAX_CHECK_SPEEDS, require_at_most
+from .._threads import one_blas_thread, thread_map
 from ..buffeting import BuffetingForce
 from ..errors import InputError
 from ..lti import lti_response
@@ -442,6 +443,11 @@ class ActiveDesign:
         return save_controller(self, path)
 
 
+def _verdicts(schedule: Schedule, speeds: np.ndarray, hold: bool = False) -> list[tuple[bool, float]]:
+    """`stable_at` at each speed (independent eigen-solves, on threads)."""
+    return thread_map(lambda U: stable_at(schedule, float(U), hold), speeds)
+
+
 def _first_loss(schedule: Schedule, speeds: np.ndarray, known: list) -> tuple[float, str]:
     """First speed at which the closed loop loses stability (bisected to 1e-4), and its type.
 
@@ -522,8 +528,9 @@ def _per_speed(schedule: Schedule, params: TrainParameters, field: BuffetingForc
     comfort = np.full((speeds.size, n_c, 3), math.inf)
     share = np.full(speeds.size, math.nan)
     names = layout.accelerations(weighted=True) + layout.strokes + [applied(n) for n in layout.actuator_names]
-    for i, U in enumerate(speeds):
-        stats = _statistics(schedule, params, field, float(U), schedule.setting.analysis_plant)
+    found = thread_map(lambda U: _statistics(schedule, params, field, float(U), schedule.setting.analysis_plant),
+                       speeds)
+    for i, stats in enumerate(found):
         if stats is None:
             continue
         index = [stats.outputs.index(name) for name in names]
@@ -545,7 +552,7 @@ def _per_speed(schedule: Schedule, params: TrainParameters, field: BuffetingForc
 
 
 def _robustness(schedule: Schedule, params: TrainParameters, speeds: np.ndarray, uncertainty: dict) -> RobustnessReport:
-    found = [margins_at(schedule, float(U)) for U in speeds]
+    found = thread_map(lambda U: margins_at(schedule, float(U)), speeds)
     corners = [dict(zip(uncertainty, signs)) for signs in itertools.product(
         *[(1 - spread, 1 + spread) for spread in uncertainty.values()])] if uncertainty else []
     worst = np.full(speeds.size if corners else 0, -math.inf)
@@ -558,7 +565,7 @@ def _robustness(schedule: Schedule, params: TrainParameters, speeds: np.ndarray,
                                             max(float(speeds[-1]), 1.0))
         perturbed = Schedule(setting=dataclasses.replace(s, loop_plant_polynomial=loop), speeds_mps=schedule.speeds_mps,
                              designs=schedule.designs, range_mps=schedule.range_mps, tabulated=schedule.tabulated)
-        verdicts = [stable_at(perturbed, float(U), hold=True) for U in speeds]
+        verdicts = _verdicts(perturbed, speeds, hold=True)
         stable &= np.array([v[0] for v in verdicts])
         worst = np.maximum(worst, [v[1] for v in verdicts])
     return RobustnessReport(speeds_mps=speeds, actuators=tuple(f[0] for f in found),
@@ -566,6 +573,7 @@ def _robustness(schedule: Schedule, params: TrainParameters, speeds: np.ndarray,
                             uncertain_abscissa=worst, uncertain_stable=stable, corners=len(corners))
 
 
+@one_blas_thread
 def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Iterable[int] | None = None,
                   sensors: Iterable[int] | None = None, comfort_cars: Iterable[int] | None = None,
                   method: str = "lqg", force_limit: float = 5e3, acceleration_scale: float = 0.1,
@@ -768,9 +776,9 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
     # margin falls below sigma / 2, where the certificate cannot prove stability between the check speeds, and
     # (meet_limits) where a speed of the range breaks a limit between the schedule speeds
     check = np.unique(np.concatenate([grid, [lo, hi, U_design], np.arange(lo, hi, step)]))
-    verdicts = [stable_at(schedule, float(U)) for U in check]
+    verdicts = _verdicts(schedule, check)
     flags, closed = np.array([v[0] for v in verdicts]), np.array([v[1] for v in verdicts])
-    certificate = per_speed = None
+    certificate = per_speed = earlier = None
     saturation_limits = (float(force_limit), saturation, clearance, duration)
     for _ in range(_MAX_REFINEMENTS if schedule.rule != "constant" else 1):
         if schedule.rule != "constant":
@@ -780,10 +788,11 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
         else:
             added = np.zeros(0)
         if not added.size and np.all(flags) and certify_range:
-            certificate = certify(schedule, lo, hi)
-            if not certificate.certified:
-                added = np.array([0.5 * (a + b) for a, b in certificate.failed_mps]
-                                 + [a for a, _ in certificate.failed_mps])
+            certificate = earlier = certify(schedule, lo, hi, earlier)
+            # where the loop's own eigenbasis fails the test, a design there has the same basis: not refined
+            refinable = [(a, b) for a, b in certificate.failed_mps
+                         if not any(c <= a and b <= d for c, d in certificate.ill_conditioned_mps)]
+            added = np.array([0.5 * (a + b) for a, b in refinable] + [a for a, _ in refinable])
         if not added.size and meet_limits:
             per_speed = _per_speed(schedule, params, field_, _report_speeds(schedule), *saturation_limits)
             broken = ~(per_speed.force_ok & per_speed.peak_ok)
@@ -793,11 +802,12 @@ def design_active(params: TrainParameters, speeds: Any = None, *, actuators: Ite
             break
         schedule = extend(schedule, added)
         certificate = per_speed = None
-        for i in np.flatnonzero(uses(schedule, check, added)):
-            flags[i], closed[i] = stable_at(schedule, float(check[i]))
+        redo = np.flatnonzero(uses(schedule, check, added))
+        for i, verdict in zip(redo, _verdicts(schedule, check[redo])):
+            flags[i], closed[i] = verdict
     stable = bool(np.all(flags))
     if certificate is None and certify_range and stable:
-        certificate = certify(schedule, lo, hi)
+        certificate = certify(schedule, lo, hi, earlier)
     opened = np.max(family.eigenvalues(check).real, axis=1)
 
     # statistics at the design speed under the true field (and the noise), every car

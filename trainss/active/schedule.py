@@ -31,6 +31,7 @@ import scipy.linalg
 
 from .._checks import real_scalar
 from .._critical import eigensystem
+from .._threads import thread_map
 from ..errors import InputError, InputTypeError
 from ..model import SpeedModel
 from ..statespace import plant
@@ -648,7 +649,7 @@ def extend(schedule: Schedule, speeds: Iterable[float]) -> Schedule:
         return dataclasses.replace(schedule, speeds_mps=found)
     new = [float(U) for U in np.unique(np.asarray(list(speeds), dtype=float)) if U not in schedule.speeds_mps]
     merged = dict(zip(schedule.speeds_mps.tolist(), zip(schedule.designs, schedule.force_factors)))
-    merged.update({U: _designed(schedule.setting, U) for U in new})
+    merged.update(zip(new, thread_map(lambda U: _designed(schedule.setting, U), new)))
     order = sorted(merged)
     out = dataclasses.replace(schedule, speeds_mps=np.array(order), designs=tuple(merged[U][0] for U in order),
                               force_factors=tuple(merged[U][1] for U in order))
