@@ -138,6 +138,66 @@ def test_the_certificate_proves_what_a_dense_scan_sees_and_refutes_a_loss_of_sta
     assert any(a <= critical <= b for a, b in refuted.failed_mps)
 
 
+class _Family:
+    """A loop matrix X(U) in the form `certify` marches (a schedule's members), one piece from 0 to 100 m/s."""
+
+    dt = None
+    rule = "linear"
+    tabulated = False
+
+    def __init__(self, matrix):
+        self.loop_matrix = lambda U, hold=True, near=None: matrix(float(U))
+        self.speeds_mps = np.array([0.0, 100.0])
+        self.setting = type("Setting", (), {"lowest": 0.0})()
+
+
+def test_a_nearly_defective_loop_is_reported_ill_conditioned_and_an_unstable_one_is_not():
+    """Two eigenvalues 1e-9 apart under a coupling of 3e5, in a random orthogonal basis: the rounding of the
+    matrix moves them by nearly their margin (1e-3), so no basis bounds it beyond a few m/s, though every
+    eigenvalue decays; a loop unstable from 60 m/s fails there as a crossing, not for its basis."""
+    Q = np.linalg.qr(np.random.default_rng(3).normal(size=(2, 2)))[0]
+    defective = _Family(lambda U: Q @ np.array([[-1e-3 - 1e-6 * U, 3e5], [0.0, -1e-3 - 1e-6 * U - 1e-9]]) @ Q.T)
+    assert max(np.max(np.linalg.eigvals(defective.loop_matrix(U)).real) for U in np.linspace(0, 100, 101)) < 0
+    found = certify(defective, 0.0, 100.0)
+    assert not found.certified and found.ill_conditioned_mps == found.failed_mps
+    assert found.failed_mps[0][1] == 100.0
+    crossing = _Family(lambda U: np.diag([-1.0, 0.05 * (U - 60.0)]))
+    refuted = certify(crossing, 0.0, 100.0)
+    assert not refuted.certified and not refuted.ill_conditioned_mps
+    start, end = refuted.failed_mps[0]
+    assert start <= 60.0 and end == 100.0 and start > 50.0
+
+
+@pytest.mark.slow
+def test_a_certificate_reused_after_a_refinement_is_the_fresh_one():
+    """Pieces unchanged by a refinement keep their outcomes: the certificate of the refined schedule marched
+    from the earlier one is the one marched afresh (nodes, steps and verdicts), and reusing a certificate
+    of the same schedule takes every piece from it."""
+    from trainss.active.schedule import extend
+
+    design = design_active(TWO_CARS, speeds=[0.0, 100.0, 200.0], actuators=[2], check_step=10.0,
+                           critical_scan_max=300.0, robustness=False)
+    first = design.certificate
+    again = certify(design.schedule, 0.0, 200.0, first)
+    assert again.to_dict() == first.to_dict() and again.outcomes.keys() == first.outcomes.keys()
+    refined = extend(design.schedule, [150.0])
+    reused, fresh = certify(refined, 0.0, 200.0, first), certify(refined, 0.0, 200.0)
+    assert reused.to_dict() == fresh.to_dict() and reused.certified
+    assert len(set(reused.outcomes) & set(first.outcomes)) == len(first.outcomes) - 1
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_perron_test_without_an_eigen_solve_agrees_with_the_spectral_radius(seed):
+    """Collatz-Wielandt's bounds decide rho(R) < 1 as the eigenvalues do, on both sides of 1."""
+    from trainss.active.certificate import _below_one
+
+    rng = np.random.default_rng(seed)
+    R = rng.random((40, 40)) * (rng.random((40, 40)) < 0.2)
+    rho = float(np.max(np.abs(np.linalg.eigvals(R))))
+    for factor in (0.5, 0.99, 1.01, 2.0):
+        assert _below_one(R * factor / rho) == (factor < 1)
+
+
 @pytest.mark.slow
 def test_the_controller_outside_the_designed_range_is_an_input_error(sampled_one_car):
     schedule = sampled_one_car.schedule

@@ -66,6 +66,7 @@ _MAX_NODES = 20000
 _FAST_RANGE = (0.2, 0.8)  # the sampled loop's fast cluster is split off in the widest gap of |z| here
 _CIRCLE_POINTS = 512
 _POWER_STEPS = 8
+_INVERSE_LIMIT = 0.5  # the largest row sum of |Ti Tr - I| a node's basis may have
 
 
 @dataclass(frozen=True)
@@ -88,7 +89,8 @@ class Certificate:
     ill_conditioned_mps : list of tuple
         Those of ``failed_mps`` that start at a speed where the loop's
         eigenvectors are too ill-conditioned for the test at any step (every
-        eigenvalue decaying there): a finer schedule does not help there.
+        eigenvalue decaying there), or could not be formed: a finer schedule
+        does not help there.
 
     Examples
     --------
@@ -206,6 +208,9 @@ class _Piece:
         return X * self.scaling[None, :] / self.scaling[:, None]
 
     def speed(self, tau: float) -> float:
+        # the ends exactly: a rounded end would be read by the next piece's formula
+        if abs(tau) == 1.0:
+            return self.b if tau > 0 else self.a
         return 0.5 * (self.a + self.b) + 0.5 * (self.b - self.a) * tau
 
     def tau(self, U: float) -> float:
@@ -260,6 +265,14 @@ class _Node:
             return
         if not (np.all(np.isfinite(Tr)) and np.all(np.isfinite(Ti))):
             return
+        # Ti is Tr^-1 only to the inversion's rounding, E = Ti Tr - I: the loop is similar to
+        # G = (I + E)^-1 Ti X Tr, and |(I + E)^-1 M| <= (I - |E|)^-1 |M| <= M + r colmax(M) / (1 - e) for
+        # r the row sums of |E| and e their largest (a Neumann series); a basis with e >= 1/2 proves nothing
+        inverse_error = np.abs(Ti @ Tr - np.eye(n))
+        self.rows = np.sum(inverse_error, axis=1)
+        self.spread = float(np.max(self.rows))
+        if not self.spread < _INVERSE_LIMIT:
+            return
         self.ok = True
         self.k = k
         F = Ti @ X @ Tr
@@ -267,7 +280,8 @@ class _Node:
         off = np.abs(F)
         off[k:, k:][np.diag_indices(n - k)] = 0.0
         off[:k, :k] = 0.0
-        self.coupling = off                               # the decomposition's rounding, and its couplings
+        # the decomposition's rounding and couplings, and G - F = -(I + E)^-1 E F
+        self.coupling = off + self._inflated(inverse_error @ np.abs(F))
         self.block = F[:k, :k]
         if k:
             circle = np.exp(2j * np.pi * np.arange(_CIRCLE_POINTS) / _CIRCLE_POINTS)
@@ -277,10 +291,14 @@ class _Node:
             self.gap = smallest - math.sin(math.pi / _CIRCLE_POINTS)
         self.piece, self.tau = piece, piece.tau(U)
         # |Ti c_k Tr| for k >= 1; X(U') - X(U) = sum_k c_k (T_k(tau') - T_k(tau)) + (the fit's error twice)
-        self.terms = np.array([np.abs(Ti @ c @ Tr) for c in piece.coefficients[1:]])
-        self.error = (2 * np.abs(Ti) @ piece.error @ np.abs(Tr) if piece.error is not None
+        self.terms = np.array([self._inflated(np.abs(Ti @ c @ Tr)) for c in piece.coefficients[1:]])
+        self.error = (self._inflated(2 * np.abs(Ti) @ piece.error @ np.abs(Tr)) if piece.error is not None
                       else np.zeros((n, n)))
         self.degrees = np.arange(1, piece.coefficients.shape[0])
+
+    def _inflated(self, M: np.ndarray) -> np.ndarray:
+        """An entrywise bound on (I + E)^-1 M's modulus from that of M (nonnegative)."""
+        return M + np.outer(self.rows, np.max(M, axis=0)) / (1.0 - self.spread)
 
     def perturbation(self, U: float) -> np.ndarray:
         """Entrywise bound on the couplings and perturbation at U, in the node's basis."""
@@ -362,6 +380,8 @@ def _march(piece: _Piece, sampled: bool) -> tuple[list, list, int, float]:
                 delta = 0.0
             while delta >= _MIN_STEP and not node.passes(U + delta, sampled):
                 delta *= 0.5
+        if not node.ok:
+            ill.append((U, b))      # no eigenbasis could be formed
         if not node.ok or delta < _MIN_STEP:
             failed.append((U, b))   # the rest of the piece is not certified (its speeds were checked)
             break
