@@ -73,6 +73,8 @@ def measure(n_cars: int = 16, budget_s: float = 30.0, speed_step: float = 20.0) 
             "abscissa_difference": abs(worst - float(np.max(design.closed_loop_abscissa[:done]))),
             "tail_field_rms": float(rms[tail]), "tail_reported_rms": float(design.active_wd_rms_mps2[n_cars - 1, 2]),
             "certified": bool(design.certificate.certified), "certificate_nodes": design.certificate.nodes,
+            "not_proved_mps": design.certificate.failed_mps,
+            "ill_conditioned_mps": design.certificate.ill_conditioned_mps,
             "stable": design.stable}
 
 
@@ -87,6 +89,10 @@ def main(argv: list[str] | None = None) -> int:
     print(f"design_active, {r['n_cars']} cars, LQG on the tail car, {r['n_speeds']} schedule speeds, "
           f"{r['check_speeds']} check speeds: {r['ours_s']:.1f} s (goal < {GOAL_S:.0f} s); certified "
           f"{r['certified']} ({r['certificate_nodes']} eigen-solves), stable {r['stable']}")
+    if r["not_proved_mps"]:
+        print("not proved on " + ", ".join(f"[{a:.2f}, {b:.2f}]" for a, b in r["not_proved_mps"]) + " m/s, of which "
+              "the loop's eigenbasis too ill-conditioned on "
+              + (", ".join(f"[{a:.2f}, {b:.2f}]" for a, b in r["ill_conditioned_mps"]) or "none"))
     print(f"replaced path: interconnect + eigvals at every check speed {r['baseline_eigen_s']:.1f} s "
           f"(timed on {r['baseline_eigen_speeds']}, scaled) + every car's statistics with W_d states "
           f"{r['baseline_statistics_s']:.1f} s = {r['baseline_s']:.1f} s; ratio {r['baseline_s'] / r['ours_s']:.1f}x; "

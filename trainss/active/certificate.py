@@ -22,14 +22,17 @@ At a speed U of the piece, X(U) = V Lambda V^-1 (W the computed inverse of
 V). For U' in [U, U + delta], W X(U') V = F + W (X(U') - X(U)) V, whose
 entries off Lambda are bounded by R = |F - Lambda| +
 sum_k |T_k(tau') - T_k(tau)| |W c_k V| + 2 |W| E |V| (E the entrywise error
-bound; for a sampled loop in the coordinates of a diagonal balancing of X).
+bound; for a sampled loop in the coordinates of a diagonal balancing of X),
+each term inflated for W being V^-1 only to rounding: X(U') is similar to
+(I + E)^-1 W X(U') V, E = W V - I, and |(I + E)^-1 M| is bounded by a
+Neumann series in |E| (a basis with ||E||_inf >= 1/2 proves nothing).
 For any positive d, every eigenvalue of X(U') lies in a Gershgorin disc of
 D^-1 W X(U') V D: centre lambda_i, radius (R d)_i / d_i. With m_i the margin
 of lambda_i (-Re lambda_i, or 1 - |lambda_i| sampled), all discs lie in the
 stable region when R d < M d, and such a d exists if and only if
 rho(M^-1 R) < 1 (Perron-Frobenius). So that test is a proof, not a sample,
 that no eigenvalue of the loop at any speed of [U, U + delta] is unstable, up
-to the rounding of the eigen-solve (W V = I to it). The march takes the
+to the rounding of the products that form F and E. The march takes the
 largest delta that passes, halved from twice the last certified step (or
 from the piece's end), and reports where none does. The bound only grows with
 delta, so a node that fails at delta = 0 (its eigenvectors too ill-conditioned
