@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+from types import SimpleNamespace
 
 import control
 import numpy as np
@@ -13,14 +14,15 @@ import pytest
 import scipy.io
 
 from trainss import Hardware, design_active, preset
-from trainss.active.certificate import certify
+from trainss.active.certificate import Certificate, _below_one, certify
 from trainss.active.export import save_controller
 from trainss.active.loops import discretise
-from trainss.active.schedule import close, to_si
+from trainss.active.schedule import close, extend, to_si
 from trainss.active.simulation import accelerating, simulate_schedule
 from trainss.active.statistics import loop_statistics
 from trainss.active.tuning import skyhook_controller
 from trainss.cli import main
+from trainss.cli.active import _unproved
 
 ONE_CAR = preset("sakuma2008-table2", n_cars=1)
 TWO_CARS = preset("sakuma2008-table2", n_cars=2)
@@ -173,8 +175,6 @@ def test_a_certificate_reused_after_a_refinement_is_the_fresh_one():
     """Pieces unchanged by a refinement keep their outcomes: the certificate of the refined schedule marched
     from the earlier one is the one marched afresh (nodes, steps and verdicts), and reusing a certificate
     of the same schedule takes every piece from it."""
-    from trainss.active.schedule import extend
-
     design = design_active(TWO_CARS, speeds=[0.0, 100.0, 200.0], actuators=[2], check_step=10.0,
                            critical_scan_max=300.0, robustness=False)
     first = design.certificate
@@ -189,8 +189,6 @@ def test_a_certificate_reused_after_a_refinement_is_the_fresh_one():
 @pytest.mark.parametrize("seed", range(6))
 def test_the_perron_test_without_an_eigen_solve_agrees_with_the_spectral_radius(seed):
     """Collatz-Wielandt's bounds decide rho(R) < 1 as the eigenvalues do, on both sides of 1."""
-    from trainss.active.certificate import _below_one
-
     rng = np.random.default_rng(seed)
     R = rng.random((40, 40)) * (rng.random((40, 40)) < 0.2)
     rho = float(np.max(np.abs(np.linalg.eigvals(R))))
@@ -271,3 +269,13 @@ def test_the_cli_does_not_report_a_design_that_breaks_its_force_limit_as_a_succe
     assert main(argv) == 1
     out, err = capsys.readouterr()
     assert "actuator RMS force exceeds its limit 5000 N" in err and "NOT within" in out
+
+
+def test_the_command_line_says_where_the_proof_fails_for_the_basis():
+    """A failure for an ill-conditioned basis is told apart from a crossing found between check speeds."""
+    certificate = Certificate((0.0, 400.0), False, 9, [(370.0, 400.0)], 0.2, [(380.0, 400.0)])
+    stable = SimpleNamespace(certificate=certificate, schedule=SimpleNamespace(abscissa=lambda U: -0.2))
+    assert _unproved(stable).endswith("could not be proved on 370-400 m/s; the loop's eigenvectors are too "
+                                      "ill-conditioned there for any step (on 380-400 m/s)")
+    crossing = SimpleNamespace(certificate=certificate, schedule=SimpleNamespace(abscissa=lambda U: U - 390.0))
+    assert _unproved(crossing).startswith("the closed loop is unstable at 400 m/s")

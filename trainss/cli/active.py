@@ -133,7 +133,10 @@ def _unproved(design) -> str:
     if worst >= 0:
         return (f"the closed loop is unstable at {at:g} m/s, between the check speeds (largest Re(s) "
                 f"{worst:.3g} 1/s; the certificate fails on {where} m/s)")
-    return f"the closed loop's stability between the check speeds could not be proved on {where} m/s"
+    ill = design.certificate.ill_conditioned_mps
+    why = ("; the loop's eigenvectors are too ill-conditioned there for any step (on "
+           + ", ".join(f"{a:g}-{b:g}" for a, b in ill) + " m/s)") if ill else ""
+    return f"the closed loop's stability between the check speeds could not be proved on {where} m/s{why}"
 
 
 def _db(value: float) -> str:
