@@ -94,6 +94,11 @@ class Certificate:
         eigenvectors are too ill-conditioned for the test at any step (every
         eigenvalue decaying there), or could not be formed: a finer schedule
         does not help there.
+    outcomes : dict
+        Each marched piece's outcome (failed intervals, those failed for
+        the basis, eigen-solves, smallest step) by the fingerprint of its
+        matrix: a later `certify` of a refined schedule keeps those of
+        unchanged pieces.
 
     Examples
     --------
