@@ -14,9 +14,10 @@ import importlib.util
 import control
 import numpy as np
 import pytest
+import scipy.linalg
 from active_routes import hinf_closed_loop
 
-from trainss import design_active, preset
+from trainss import Hardware, design_active, preset
 from trainss.active import MixsynWeights
 from trainss.active.hinf import hinf_norm
 from trainss.active.mixsyn import augmented_plant
@@ -93,6 +94,44 @@ def test_a_mixsyn_design_achieves_its_gamma_by_an_independent_norm(mixsyn_design
     assert norm <= info["gamma"] * (1 + 1e-3)
     assert norm == pytest.approx(info["achieved_norm"], rel=1e-5)
     assert info["gamma_optimal"] <= info["achieved_norm"] <= info["gamma"] < info["lqg_norm"]
+
+
+@pytest.mark.parametrize("hardware", [Hardware(delay_s=1e-3), Hardware(actuator_lag_hz=10.0, delay_s=1e-3,
+                                                                       sample_hz=500.0)],
+                         ids=["delay", "lag-delay-sampled"])
+def test_a_mixsyn_design_with_a_delay_or_sampling_is_verified_and_stable(hardware):
+    """Where scipy's pencil solver refuses the Y equation (its solution 0), the Hamiltonian's Schur form
+    solves it: the delayed design's norm, by augw and lft around its own plant (the Pade states in it), is
+    within its gamma, the delay costs gamma (above the ideal loop's max|W1| = 0.5), and the loop, sampled
+    or not, is stable at every check speed."""
+    design = design_active(ONE_CAR, speeds=[U], sigma=0.0, hinf_weights=MixsynWeights(W1=W1, W2=W2),
+                           hardware=hardware, **QUICK)
+    info = design.schedule.designs[0][4]
+    assert design.stable and 0.5 < info["gamma_optimal"] < info["lqg_norm"]
+    if hardware.sampled:
+        return  # the sampled controller is the ZOH of the continuous one; its loop is checked above
+    loop = _mixsyn_loop(design, U, (W1, W2, None))
+    norm = float(control.linfnorm(loop)[0]) if HAS_SLYCOT else hinf_norm(*(np.asarray(m) for m in
+                                                                           (loop.A, loop.B, loop.C)))[0]
+    assert norm <= info["gamma"] * (1 + 1e-3)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_the_schur_route_solves_the_riccati_equation_scipy_solves(seed):
+    """On random stabilizable problems, an LQ one (R > 0) and an H-infinity one (R indefinite, gamma
+    large enough), the Hamiltonian's Schur form gives scipy's stabilizing solution."""
+    from trainss.active.hinf import _riccati_by_schur
+
+    rng = np.random.default_rng(seed)
+    n, m1, m2 = 6, 2, 2
+    A = rng.normal(size=(n, n)) - 2 * np.eye(n)
+    B1, B2, C1 = rng.normal(size=(n, m1)), rng.normal(size=(n, m2)), rng.normal(size=(3, n))
+    B = np.hstack([B1, B2])
+    for R in (np.eye(m1 + m2), np.diag([-100.0] * m1 + [1.0] * m2)):
+        S = 0.1 * rng.normal(size=(n, m1 + m2))
+        expected = scipy.linalg.solve_continuous_are(A, B, C1.T @ C1, R, s=S)
+        ours = _riccati_by_schur(A, B, C1.T @ C1, R, S)
+        np.testing.assert_allclose(ours, expected, rtol=1e-8, atol=1e-10 * np.abs(expected).max())
 
 
 def test_s_and_ks_are_below_gamma_over_their_weights(mixsyn_design):

@@ -41,6 +41,7 @@ _IMAGINARY_RTOL = 1e-8  # an eigenvalue of a Hamiltonian with |Re| below this fr
 _PSD_RTOL = 1e-9
 _NORM_RTOL = 1e-7
 _LOWER_BOUND_POLES = 12
+_RESIDUAL_RTOL = 1e-9   # a Riccati solution from the Schur route must satisfy its equation to this
 
 
 @dataclass(frozen=True)
@@ -93,11 +94,17 @@ def _stabilizing_riccati(A, B1, B2, C1, D12, gamma) -> np.ndarray | None:
     B = np.hstack([B1, B2])
     R = scipy.linalg.block_diag(-gamma * gamma * np.eye(m1), np.eye(m2))
     S = np.hstack([np.zeros((n, m1)), C1.T @ D12])
+    found: np.ndarray | None
     try:
-        X = scipy.linalg.solve_continuous_are(A, B, C1.T @ C1, R, s=S)
+        found = scipy.linalg.solve_continuous_are(A, B, C1.T @ C1, R, s=S)
     except (np.linalg.LinAlgError, ValueError):
+        # scipy's pencil solver refuses some well-posed equations (a solution X = 0, where its own test of
+        # the pencil's eigenvalues misfires); the Hamiltonian's ordered Schur form solves them, and the
+        # checks below judge its answer as scipy's
+        found = _riccati_by_schur(A, B, C1.T @ C1, R, S)
+    if found is None:
         return None
-    X = 0.5 * (X + X.T)
+    X = 0.5 * (found + found.T)
     if not np.all(np.isfinite(X)):
         return None
     closed = A - B2 @ D12.T @ C1 + (B1 @ B1.T / gamma**2 - B2 @ B2.T) @ X
@@ -109,6 +116,26 @@ def _stabilizing_riccati(A, B1, B2, C1, D12, gamma) -> np.ndarray | None:
     if values.min() < -_PSD_RTOL * max(1.0, values.max()):
         return None
     return X
+
+
+def _riccati_by_schur(A, B, Q, R, S) -> np.ndarray | None:
+    """X of A'X + XA - (XB + S) R^-1 (B'X + S') + Q = 0 from the stable invariant subspace of its
+    Hamiltonian (real Schur form, left half-plane first); None when it has no n-dimensional one."""
+    n = A.shape[0]
+    try:
+        R_inv = np.linalg.inv(R)
+        A_bar = A - B @ R_inv @ S.T
+        H = np.block([[A_bar, -B @ R_inv @ B.T], [-(Q - S @ R_inv @ S.T), -A_bar.T]])
+        _T, Z, stable = scipy.linalg.schur(H, output="real", sort="lhp")
+        if stable != n:
+            return None
+        X = np.linalg.solve(Z[:n, :n].T, Z[n:, :n].T).T
+    except (np.linalg.LinAlgError, ValueError):
+        return None
+    gain = X @ B + S
+    residual = A.T @ X + X @ A - gain @ np.linalg.solve(R, gain.T) + Q
+    size = 2 * np.linalg.norm(A.T @ X) + np.linalg.norm(gain @ np.linalg.solve(R, gain.T)) + np.linalg.norm(Q)
+    return X if np.linalg.norm(residual) <= _RESIDUAL_RTOL * max(size, np.finfo(float).tiny) else None
 
 
 def _normalised(plant: GeneralizedPlant):
