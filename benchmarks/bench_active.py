@@ -95,7 +95,8 @@ def main(argv: list[str] | None = None) -> int:
               + (", ".join(f"[{a:.2f}, {b:.2f}]" for a, b in r["ill_conditioned_mps"]) or "none"))
     print(f"replaced path: interconnect + eigvals at every check speed {r['baseline_eigen_s']:.1f} s "
           f"(timed on {r['baseline_eigen_speeds']}, scaled) + every car's statistics with W_d states "
-          f"{r['baseline_statistics_s']:.1f} s = {r['baseline_s']:.1f} s; ratio {r['baseline_s'] / r['ours_s']:.1f}x; "
+          f"{r['baseline_statistics_s']:.1f} s = {r['baseline_s']:.1f} s, "
+          f"{r['baseline_s'] / r['ours_s']:.1f}x our whole design (these two parts alone, not its design); "
           f"largest Re(s) differs by {r['abscissa_difference']:.1e} 1/s")
     print(f"tail car rear a_Wd RMS: field only (the replaced path) {r['tail_field_rms']:.5f}, with the sensor noise "
           f"(ours) {r['tail_reported_rms']:.5f} m/s^2")
