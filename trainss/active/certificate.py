@@ -285,6 +285,7 @@ class _Node:
         self.k = k
         F = Ti @ X @ Tr
         self.centres = np.diag(F)[k:].copy()
+        self.margins = (1.0 - np.abs(self.centres)) if sampled else -self.centres.real
         off = np.abs(F)
         off[k:, k:][np.diag_indices(n - k)] = 0.0
         off[:k, :k] = 0.0
@@ -315,11 +316,11 @@ class _Node:
         change = np.abs(np.cos(self.degrees * math.acos(t1)) - np.cos(self.degrees * math.acos(t0)))
         return self.coupling + self.error + np.tensordot(change, self.terms, axes=1)
 
-    def passes(self, U: float, sampled: bool) -> bool:
+    def passes(self, U: float) -> bool:
         """The scaled Gershgorin test: margins m > 0 and rho(M^-1 R) < 1 for the couplings R (below)."""
         P = self.perturbation(U)
         k = self.k
-        margins = (1.0 - np.abs(self.centres)) if sampled else -self.centres.real
+        margins = self.margins
         R = P[k:, k:]
         if k:
             own = np.linalg.norm(P[:k, :k], 2)
@@ -380,14 +381,15 @@ def _march(piece: _Piece, sampled: bool) -> tuple[list, list, int, float]:
         # from twice the last certified step: the steps change slowly along a piece, and each halving
         # from the piece's end costs a test
         delta = min(b - U, 2.0 * step)
-        if node.ok and not node.passes(U + delta, sampled):
-            if not node.passes(U, sampled):   # the bound grows with delta: no step passes
-                decaying = np.abs(node.centres) < 1.0 if sampled else node.centres.real < 0.0
-                if np.all(decaying):
+        if node.ok and not node.passes(U + delta):
+            if node.passes(U):
+                delta *= 0.5
+                while delta >= _MIN_STEP and not node.passes(U + delta):
+                    delta *= 0.5
+            else:   # the bound grows with delta: no step passes
+                if np.all(node.margins > 0):
                     ill.append((U, b))
                 delta = 0.0
-            while delta >= _MIN_STEP and not node.passes(U + delta, sampled):
-                delta *= 0.5
         if not node.ok:
             ill.append((U, b))      # no eigenbasis could be formed
         if not node.ok or delta < _MIN_STEP:

@@ -133,8 +133,9 @@ def _riccati_by_schur(A, B, Q, R, S) -> np.ndarray | None:
     except (np.linalg.LinAlgError, ValueError):
         return None
     gain = X @ B + S
-    residual = A.T @ X + X @ A - gain @ np.linalg.solve(R, gain.T) + Q
-    size = 2 * np.linalg.norm(A.T @ X) + np.linalg.norm(gain @ np.linalg.solve(R, gain.T)) + np.linalg.norm(Q)
+    quadratic = gain @ R_inv @ gain.T
+    residual = A.T @ X + X @ A - quadratic + Q
+    size = 2 * np.linalg.norm(A.T @ X) + np.linalg.norm(quadratic) + np.linalg.norm(Q)
     return X if np.linalg.norm(residual) <= _RESIDUAL_RTOL * max(size, np.finfo(float).tiny) else None
 
 
