@@ -21,7 +21,7 @@ import control
 import numpy as np
 
 from .._arguments import check_paper_car
-from .._checks import force_speeds, one_of, real_points, real_scalar
+from .._checks import force_speeds, real_points, real_scalar
 from .._integrals import half_grid, integrate
 from .._limits import (
     BUFFETING_CHUNK_POINTS,
@@ -37,7 +37,6 @@ from .._threads import one_blas_thread
 from .._validity import SMALL_ANGLE_RAD, speed_warning, tunnel_clearance, validity_warning
 from ..comfort import (
     SPERLING_MAX_LINES,
-    SPERLING_METHODS,
     SPERLING_RESOLUTION_HZ,
     en12299_comfort_class,
     en12299_lateral_comfort_from_psd,
@@ -45,6 +44,7 @@ from ..comfort import (
     sperling_wz,
     wd_weighting,
     weighted_rms_from_psd,
+    wz_resolution,
 )
 from ..errors import InputError, InputTypeError, TooLargeError
 from ..model import assemble
@@ -745,12 +745,7 @@ def buffeting_response(params: TrainParameters, force: BuffetingForce | None = N
         if not isinstance(flag, (bool, np.bool_)) and not (name == "keep_psd" and flag is None):
             raise InputTypeError(f"{name} = {flag!r:.60} is not True or False"
                                  + (" or None" if name == "keep_psd" else ""))
-    one_of("wz_method", wz_method, SPERLING_METHODS)
-    if wz_method == "spectral" and wz_resolution_hz is not None:
-        raise InputError(f"wz_resolution_hz = {wz_resolution_hz!r} is for wz_method = 'classic'")
-    resolution = None if wz_method == "spectral" else (
-        SPERLING_RESOLUTION_HZ if wz_resolution_hz is None
-        else real_scalar("wz_resolution_hz", wz_resolution_hz, low=0.0, low_open=True, unit="Hz"))
+    resolution = wz_resolution(wz_method, wz_resolution_hz)
     names, zeta = floor_points(params, positions)
     if force.coherence == "corcos":
         require_cars(params.n_cars, CORCOS_MAX_CARS, "coherence = 'corcos'",

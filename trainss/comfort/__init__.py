@@ -40,6 +40,7 @@ from .sperling import (
     sperling_lateral_factor,
     sperling_wz,
     sperling_wz_sinusoid,
+    wz_resolution,
 )
 from .weighted_rms import WEIGHTING_METHODS, apply_weighting, weighted_rms_from_psd, weighted_rms_from_signal
 from .weightings import WD_PARAMETERS, frequency_weighting, wd_weighting, weighting_gain, weighting_response
@@ -49,4 +50,5 @@ __all__ = ["WD_PARAMETERS", "frequency_weighting", "wd_weighting", "weighting_ga
            "LateralComfort", "en12299_lateral_comfort", "EN12299_WINDOW_S", "SpectralLateralComfort",
            "en12299_lateral_comfort_from_psd", "sperling_lateral_factor", "sperling_wz", "sperling_wz_sinusoid",
            "SPERLING_WZ_CONSTANT", "SPERLING_METHODS", "SPERLING_RESOLUTION_HZ", "SPERLING_MAX_LINES",
-           "EN12299_COMFORT_SCALE", "SPERLING_COMFORT_SCALE", "en12299_comfort_class", "sperling_comfort_class"]
+           "wz_resolution", "EN12299_COMFORT_SCALE", "SPERLING_COMFORT_SCALE", "en12299_comfort_class",
+           "sperling_comfort_class"]

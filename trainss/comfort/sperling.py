@@ -14,7 +14,7 @@ from ..errors import InputError
 from .weighted_rms import integrate_weighted
 
 __all__ = ["sperling_lateral_factor", "sperling_wz", "sperling_wz_sinusoid", "SPERLING_WZ_CONSTANT", "SPERLING_METHODS",
-           "SPERLING_RESOLUTION_HZ", "SPERLING_MAX_LINES"]
+           "SPERLING_RESOLUTION_HZ", "SPERLING_MAX_LINES", "wz_resolution"]
 
 
 SPERLING_WZ_CONSTANT = 0.896
@@ -105,6 +105,39 @@ def _piecewise_linear_integrals(f: np.ndarray, psd: np.ndarray, edges: np.ndarra
     power_at = power[..., k] + hk * (g0 * t + d * t * t / 2)
     moment_at = moment[..., k] + hk * (fk * g0 * t + (fk * d + hk * g0) * t * t / 2 + hk * d * t**3 / 3)
     return power_at, moment_at
+
+
+def wz_resolution(wz_method: str, wz_resolution_hz: float | None) -> float | None:
+    """The Wz line spacing a response's Wz arguments ask for.
+
+    The one check of a response's ``wz_method`` and ``wz_resolution_hz``.
+
+    Parameters
+    ----------
+    wz_method : {"classic", "spectral"}
+        See `sperling_wz`'s ``method``.
+    wz_resolution_hz : float or None
+        Line spacing of the classic method, Hz (> 0; default
+        `SPERLING_RESOLUTION_HZ`); refused with the spectral one.
+
+    Returns
+    -------
+    float or None
+        The classic method's spacing, Hz; None for the spectral one.
+
+    Examples
+    --------
+    >>> from trainss.comfort import wz_resolution
+    >>> wz_resolution("classic", None), wz_resolution("spectral", None)
+    (0.2, None)
+    """
+    one_of("wz_method", wz_method, SPERLING_METHODS)
+    if wz_method == "spectral":
+        if wz_resolution_hz is not None:
+            raise InputError(f"wz_resolution_hz = {wz_resolution_hz!r} is for wz_method = 'classic'")
+        return None
+    return (SPERLING_RESOLUTION_HZ if wz_resolution_hz is None
+            else real_scalar("wz_resolution_hz", wz_resolution_hz, low=0.0, low_open=True, unit="Hz"))
 
 
 def sperling_wz(f_hz: Any, psd: Any, method: str = "classic", *,

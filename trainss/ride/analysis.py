@@ -12,7 +12,7 @@ import control
 import numpy as np
 
 from .._arguments import check_params
-from .._checks import force_speeds, increasing_grid, one_of, real_scalar
+from .._checks import force_speeds, increasing_grid, real_scalar
 from .._critical import all_decaying, eigensystem
 from .._integrals import half_grid, integrate
 from .._limits import BUFFETING_PSD_VALUES, dense_state_bytes, require_memory
@@ -20,12 +20,11 @@ from .._threads import LARGE_DENSE_STATES, one_blas_thread, thread_map
 from .._validity import speed_warning, tunnel_clearance, validity_warning
 from ..buffeting import BuffetingForce
 from ..comfort import (
-    SPERLING_METHODS,
-    SPERLING_RESOLUTION_HZ,
     en12299_lateral_comfort_from_psd,
     sperling_wz,
     wd_weighting,
     weighted_rms_from_psd,
+    wz_resolution,
 )
 from ..errors import InputError, InputTypeError
 from ..model import coordinate_layout, speed_model
@@ -193,12 +192,7 @@ def ride_response(params: TrainParameters, sources: Any, speeds: Any = None, *, 
         raise InputTypeError(f"keep_psd = {keep_psd!r:.60} is not True, False or None")
     if not isinstance(en12299, (bool, np.bool_)):
         raise InputTypeError(f"en12299 = {en12299!r:.60} is not True or False")
-    one_of("wz_method", wz_method, SPERLING_METHODS)
-    if wz_method == "spectral" and wz_resolution_hz is not None:
-        raise InputError(f"wz_resolution_hz = {wz_resolution_hz!r} is for wz_method = 'classic'")
-    resolution = None if wz_method == "spectral" else (
-        SPERLING_RESOLUTION_HZ if wz_resolution_hz is None
-        else real_scalar("wz_resolution_hz", wz_resolution_hz, low=0.0, low_open=True, unit="Hz"))
+    resolution = wz_resolution(wz_method, wz_resolution_hz)
     wz = {"method": wz_method} if wz_method == "spectral" else {"method": wz_method, "resolution_hz": resolution}
     given = None if f_hz is None else increasing_grid("f_hz", f_hz, low=0.0, low_open=True, unit="Hz", min_size=5)
     # every source against the train at the slowest and fastest speed, before any work
